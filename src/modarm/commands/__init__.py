@@ -1,0 +1,1 @@
+"""Sub-commands of the ``modarm`` CLI, one module each (see :mod:`modarm.cli`)."""

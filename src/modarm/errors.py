@@ -1,0 +1,255 @@
+"""The modarm exception hierarchy.
+
+Every error raised on purpose by modarm derives from :class:`ModarmError`. Each
+subclass also derives from the builtin category it belongs to (``ValueError``,
+``LookupError``, ``RuntimeError``), so callers may catch either. Errors carry
+the offending values as attributes and their messages name the file, module
+instance, connector or joint involved and list the valid alternatives.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+
+def _alternatives(valid: Iterable[object]) -> str:
+    items = sorted({str(v) for v in valid})
+    return ", ".join(items) if items else "(none)"
+
+
+class ModarmError(Exception):
+    """Root of all modarm errors.
+
+    Args:
+        message: human-readable description.
+        source: file the problem was found in, if any.
+    """
+
+    def __init__(self, message: str, *, source: str | None = None) -> None:
+        self.source = source
+        full = f"{source}: {message}" if source else message
+        super().__init__(full)
+
+
+# --- module library -------------------------------------------------------------------------
+
+
+class ModuleLibraryError(ModarmError):
+    """A problem with the module library (``modules/``)."""
+
+
+class ModuleFormatError(ModuleLibraryError, ValueError):
+    """A module file is not well-formed URDF or lacks a required element.
+
+    Attributes:
+        line: line number reported by the parser, if known.
+    """
+
+    def __init__(self, message: str, *, source: str | None = None, line: int | None = None):
+        self.line = line
+        if line is not None:
+            message = f"line {line}: {message}"
+        super().__init__(message, source=source)
+
+
+class UnknownModuleError(ModuleLibraryError, LookupError):
+    """An assembly names a module the library does not have."""
+
+    def __init__(self, name: str, valid: Iterable[str], *, source: str | None = None,
+                 instance: str | None = None):
+        self.name = name
+        self.valid = sorted(valid)
+        where = f"instance '{instance}': " if instance else ""
+        super().__init__(
+            f"{where}unknown module '{name}'; valid modules: {_alternatives(self.valid)}",
+            source=source,
+        )
+
+
+class NonPhysicalInertiaError(ModuleLibraryError, ValueError):
+    """A link's mass or inertia tensor is not physically realisable."""
+
+    def __init__(self, message: str, *, module: str, link: str, source: str | None = None):
+        self.module = module
+        self.link = link
+        super().__init__(f"module '{module}', link '{link}': {message}", source=source)
+
+
+class MeshPathError(ModuleLibraryError, ValueError):
+    """A mesh filename points outside the module library (or uses a remote scheme)."""
+
+    def __init__(self, filename: str, *, module: str, library: str, source: str | None = None):
+        self.filename = filename
+        self.module = module
+        super().__init__(
+            f"module '{module}': mesh '{filename}' escapes the module library '{library}'; "
+            "mesh paths must be relative and stay inside the library",
+            source=source,
+        )
+
+
+# --- assemblies ------------------------------------------------------------------------------
+
+
+class AssemblyError(ModarmError):
+    """A problem with an assembly file (``assemblies/``)."""
+
+
+class AssemblyFormatError(AssemblyError, ValueError):
+    """An assembly file is not valid YAML or does not follow the assembly schema."""
+
+    def __init__(self, message: str, *, source: str | None = None, line: int | None = None):
+        self.line = line
+        if line is not None:
+            message = f"line {line}: {message}"
+        super().__init__(message, source=source)
+
+
+class DuplicateInstanceError(AssemblyError, ValueError):
+    """Two module instances share a name."""
+
+    def __init__(self, instance: str, *, source: str | None = None):
+        self.instance = instance
+        super().__init__(f"duplicate instance name '{instance}'", source=source)
+
+
+class UnknownInstanceError(AssemblyError, LookupError):
+    """A mate refers to a parent instance that does not exist (or comes later)."""
+
+    def __init__(self, instance: str, parent: str, valid: Iterable[str], *,
+                 source: str | None = None):
+        self.instance = instance
+        self.parent = parent
+        self.valid = sorted(valid)
+        super().__init__(
+            f"instance '{instance}': parent '{parent}' is not an earlier instance; "
+            f"valid parents: {_alternatives(self.valid)}",
+            source=source,
+        )
+
+
+class ConnectorNotFoundError(AssemblyError, LookupError):
+    """A mate names a connector the module does not declare (or cannot use that way)."""
+
+    def __init__(self, instance: str, module: str, connector: str, valid: Iterable[str], *,
+                 source: str | None = None, role: str = "connector"):
+        self.instance = instance
+        self.module = module
+        self.connector = connector
+        self.valid = sorted(valid)
+        super().__init__(
+            f"instance '{instance}' (module '{module}'): no {role} '{connector}'; "
+            f"valid: {_alternatives(self.valid)}",
+            source=source,
+        )
+
+
+class ConnectorMismatchError(AssemblyError, ValueError):
+    """Two mated connectors differ in type or size, or their genders do not mate."""
+
+    def __init__(self, message: str, *, parent: str, child: str, source: str | None = None):
+        self.parent = parent
+        self.child = child
+        super().__init__(f"cannot mate '{child}' to '{parent}': {message}", source=source)
+
+
+class ConnectorReusedError(AssemblyError, ValueError):
+    """A connector is mated more than once."""
+
+    def __init__(self, connector: str, first: str, second: str, *, source: str | None = None):
+        self.connector = connector
+        super().__init__(
+            f"connector '{connector}' is used twice (by '{first}' and by '{second}')",
+            source=source,
+        )
+
+
+class TwistNotAllowedError(AssemblyError, ValueError):
+    """A mounting twist is not one of the discrete orientations the interface allows."""
+
+    def __init__(self, twist_deg: float, allowed_deg: Iterable[float], *, instance: str,
+                 connector: str, source: str | None = None):
+        self.twist_deg = twist_deg
+        self.allowed_deg = sorted(allowed_deg)
+        super().__init__(
+            f"instance '{instance}', connector '{connector}': twist {twist_deg:g} deg is not "
+            f"allowed; allowed twists [deg]: {', '.join(f'{a:g}' for a in self.allowed_deg)}",
+            source=source,
+        )
+
+
+class DanglingModuleError(AssemblyError, ValueError):
+    """A module instance is not connected to the chain."""
+
+    def __init__(self, instance: str, *, source: str | None = None, hint: str = ""):
+        self.instance = instance
+        super().__init__(
+            f"instance '{instance}' is dangling: it is not mated to any earlier instance"
+            + (f"; {hint}" if hint else ""),
+            source=source,
+        )
+
+
+class NoActuatedJointError(AssemblyError, ValueError):
+    """An assembly has no actuated (revolute or prismatic) joint."""
+
+
+# --- numerics and runtime --------------------------------------------------------------------
+
+
+class DimensionError(ModarmError, ValueError):
+    """An array argument has the wrong shape."""
+
+    def __init__(self, name: str, expected: tuple[int, ...] | str, got: tuple[int, ...]):
+        self.name = name
+        self.expected = expected
+        self.got = got
+        super().__init__(f"'{name}' has shape {got}, expected {expected}")
+
+
+class ControllerConfigError(ModarmError, ValueError):
+    """Controller parameters are inconsistent (e.g. r_i > 2 rho^2 in eq. 30)."""
+
+
+class TrajectoryError(ModarmError, ValueError):
+    """A reference trajectory is ill-defined for an assembly."""
+
+
+class SimulationError(ModarmError, RuntimeError):
+    """Base class for closed-loop simulation failures."""
+
+
+class SimulationDivergedError(SimulationError):
+    """The closed loop left the allowed region or produced a non-finite value.
+
+    Attributes:
+        time: simulated time of detection [s].
+        joint: name of the offending joint.
+        quantity: which quantity diverged ("q", "qd", "tau", ...).
+    """
+
+    def __init__(self, message: str, *, time: float, joint: str, quantity: str):
+        self.time = time
+        self.joint = joint
+        self.quantity = quantity
+        super().__init__(f"diverged at t = {time:.4f} s, joint '{joint}' ({quantity}): {message}")
+
+
+class VerificationError(ModarmError, RuntimeError):
+    """A numerical verification check failed."""
+
+
+class ResultsFormatError(ModarmError, ValueError):
+    """A results file (.npz / .json) is missing fields or is corrupt."""
+
+
+class ViewerError(ModarmError, RuntimeError):
+    """The Meshcat viewer could not be started or fed."""
+
+
+class SweepConfigError(ModarmError, ValueError):
+    """A sweep specification cannot produce any valid work."""
+
+
+class SchedulerUnreachableError(ModarmError, ConnectionError):
+    """A Dask scheduler address could not be reached."""
