@@ -253,3 +253,16 @@ class SweepConfigError(ModarmError, ValueError):
 
 class SchedulerUnreachableError(ModarmError, ConnectionError):
     """A Dask scheduler address could not be reached."""
+
+
+class DecompositionError(ModarmError, ValueError):
+    """A plant cannot be split into the subsystems of eq. (2)-(5) (unsupported joint, bad grid).
+
+    Attributes:
+        joint: name of the offending joint, if any.
+    """
+
+    def __init__(self, message: str, *, joint: str | None = None, source: str | None = None):
+        self.joint = joint
+        where = f"joint '{joint}': " if joint else ""
+        super().__init__(f"{where}{message}", source=source)
