@@ -1,0 +1,187 @@
+"""One sweep run: what to run (:class:`RunTask`) and what came out (:class:`RunResult`).
+
+A run is one closed-loop simulation of one controller on one assembly. Its
+identity, the *run key*, is the SHA-256 of the assembly spec YAML and of the
+canonical JSON of the run parameters, so the same assembly with the same
+parameters is the same run in every sweep, on every machine.
+"""
+
+from __future__ import annotations
+
+import enum
+import hashlib
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from datetime import datetime, timezone
+from typing import Any
+
+from modarm.errors import SweepConfigError
+
+
+class ControllerKind(enum.Enum):
+    """Which closed-loop controller a run uses."""
+
+    PAPER = "paper"  # decentralized adaptive fuzzy controller, eq. (14), (26)-(30)
+    PD = "pd"  # independent-joint PD baseline
+    COMPUTED_TORQUE = "computed_torque"  # model-based baseline (exact M, C, G)
+
+
+class RunStatus(enum.Enum):
+    """How a run ended: ``DONE`` produced metrics (possibly a diverged run), ``FAILED`` raised."""
+
+    DONE = "done"
+    FAILED = "failed"
+
+
+@dataclass(frozen=True)
+class RunParams:
+    """Parameters of one closed-loop run (everything but the assembly).
+
+    Attributes:
+        controller: which controller runs the assembly.
+        duration: simulated time [s].
+        dt: integration / control step [s].
+        settle_time: errors are measured on ``t >= settle_time`` [s].
+        amplitude: largest reference amplitude about the joint-range centre [rad].
+        limit_fraction: the reference never leaves this fraction of each half range (0, 1].
+        diverge_threshold: a run whose error exceeds this is "diverged" [rad].
+    """
+
+    controller: ControllerKind = ControllerKind.PAPER
+    duration: float = 10.0
+    dt: float = 1e-3
+    settle_time: float = 3.0
+    amplitude: float = 0.5
+    limit_fraction: float = 0.8
+    diverge_threshold: float = 3.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.controller, ControllerKind):
+            raise SweepConfigError(
+                f"controller must be a ControllerKind, got {self.controller!r}; valid: "
+                + ", ".join(k.value for k in ControllerKind)
+            )
+        for name in ("duration", "dt", "amplitude", "diverge_threshold"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise SweepConfigError(
+                    f"run parameter '{name}' must be finite and > 0, got {value}"
+                )
+        if self.dt >= self.duration:
+            raise SweepConfigError(
+                f"dt = {self.dt} s must be smaller than duration = {self.duration} s"
+            )
+        if not (0.0 <= self.settle_time < self.duration):
+            raise SweepConfigError(
+                f"settle_time = {self.settle_time} s must be in [0, duration = {self.duration}) s"
+            )
+        if not (0.0 < self.limit_fraction <= 1.0):
+            raise SweepConfigError(f"limit_fraction must be in (0, 1], got {self.limit_fraction}")
+
+    def to_json(self) -> str:
+        """Canonical JSON (sorted keys, enum as its value): part of the run key."""
+        data = asdict(self)
+        data["controller"] = self.controller.value
+        return json.dumps(data, sort_keys=True, separators=(",", ":"))
+
+    @classmethod
+    def from_json(cls, text: str) -> RunParams:
+        data = json.loads(text)
+        data["controller"] = ControllerKind(data["controller"])
+        return cls(**data)
+
+
+def run_key(spec_yaml: str, params: RunParams) -> str:
+    """SHA-256 (hex) of the assembly spec YAML and the canonical parameter JSON."""
+    digest = hashlib.sha256()
+    digest.update(spec_yaml.encode())
+    digest.update(b"\0")
+    digest.update(params.to_json().encode())
+    return digest.hexdigest()
+
+
+@dataclass(frozen=True)
+class RunTask:
+    """One unit of work: an assembly (as spec YAML) and the run parameters.
+
+    The spec travels as text so a task pickles small and the worker rebuilds the
+    robot through the normal interface checks.
+
+    Attributes:
+        assembly: assembly name.
+        dof: number of actuated joints of the assembly.
+        spec_yaml: the assembly spec, as :func:`modarm.assembly.dump_assembly` writes it.
+        params: run parameters.
+        key: run key, :func:`run_key` of ``spec_yaml`` and ``params`` (computed).
+    """
+
+    assembly: str
+    dof: int
+    spec_yaml: str
+    params: RunParams
+    key: str = field(init=False)
+
+    def __post_init__(self) -> None:
+        if self.dof < 1:
+            raise SweepConfigError(f"assembly '{self.assembly}': dof must be >= 1, got {self.dof}")
+        object.__setattr__(self, "key", run_key(self.spec_yaml, self.params))
+
+
+@dataclass(frozen=True)
+class RunMetrics:
+    """What a finished run measured (errors on ``t >= settle_time``).
+
+    Attributes:
+        max_error: max over joints and time of |q - q_ref| [rad].
+        rms_error: RMS over joints and time of q - q_ref [rad].
+        peak_torque: max over joints and time of |u| [N.m].
+        diverged: the loop went non-finite or the error exceeded the threshold.
+        steps: control steps actually simulated.
+        sim_time: simulated time reached [s].
+    """
+
+    max_error: float
+    rms_error: float
+    peak_torque: float
+    diverged: bool
+    steps: int
+    sim_time: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def utc_now() -> str:
+    """Current time, ISO 8601 UTC with microseconds."""
+    return datetime.now(timezone.utc).isoformat(timespec="microseconds")
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """The outcome of one run, as the store records it.
+
+    Attributes:
+        key: run key of the task.
+        status: DONE (metrics set) or FAILED (error set).
+        metrics: measured metrics, for DONE runs.
+        error: exception type, message and traceback tail, for FAILED runs.
+        wall_time: wall-clock time of the run on its worker [s].
+        started_at, finished_at: ISO 8601 UTC timestamps.
+        worker: where it ran ("host:pid"), if known.
+    """
+
+    key: str
+    status: RunStatus
+    metrics: RunMetrics | None
+    error: str | None
+    wall_time: float
+    started_at: str
+    finished_at: str
+    worker: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.status is RunStatus.DONE and self.metrics is None:
+            raise SweepConfigError(f"run {self.key[:12]}: a DONE result needs metrics")
+        if self.status is RunStatus.FAILED and not self.error:
+            raise SweepConfigError(f"run {self.key[:12]}: a FAILED result needs an error text")
