@@ -1,0 +1,30 @@
+"""Subsystem decomposition of eq. (2)-(5), Assumption 2 (eq. 13) and fuzzy approximability
+(eq. 16-19).
+
+Data path: ``Plant`` -> :func:`compute_local_terms` (local terms of eq. 2) ->
+:class:`Decomposition` (f_i, g_i, h_i of eq. 5; Z_i of eq. 3) ->
+:func:`estimate_interconnection_bound` (d_ij of eq. 13) and
+:func:`fit_approximation` (theta* of eq. 16-17, w_i1 of eq. 19).
+"""
+
+from modarm.decomposition.local_function import JointKind, LocalFunction
+from modarm.decomposition.local_terms import (
+    LocalSplit,
+    LocalTerms,
+    QuadratureSpec,
+    compute_local_terms,
+    joint_kinds,
+)
+from modarm.decomposition.state_space import Decomposition, Subsystem
+
+__all__ = [
+    "Decomposition",
+    "JointKind",
+    "LocalFunction",
+    "LocalSplit",
+    "LocalTerms",
+    "QuadratureSpec",
+    "Subsystem",
+    "compute_local_terms",
+    "joint_kinds",
+]
