@@ -1,0 +1,455 @@
+"""Composition: an assembly spec + the module library -> one URDF and its Pinocchio models.
+
+Each mate places the child's root link in its parent link's frame by
+
+    T_parent_child = T_parent_pc · Rz(twist) · Rx(pi) · T_child_cc^-1
+
+where ``T_parent_pc`` is the parent connector frame, ``T_child_cc`` the child
+connector frame (both with z along the outward normal of the mating face), and
+``Rx(pi)`` turns the child face to meet the parent face. The first instance is
+mated in the same way to the base frame (the assembly's base pose).
+
+Names in the composed URDF are ``<instance>_<name>`` (links, joints), mounts are
+fixed joints ``<instance>_mount``, connectors become Pinocchio frames
+``<instance>_<connector>_connector``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from lxml import etree
+
+from modarm.assembly import AssemblySpec, load_assembly
+from modarm.errors import (
+    AssemblyFormatError,
+    ConnectorNotFoundError,
+    ConnectorReusedError,
+    DanglingModuleError,
+    ModuleFormatError,
+    NoActuatedJointError,
+    TwistNotAllowedError,
+    UnknownInstanceError,
+)
+from modarm.geometry import fmt, inverse, matrix_to_rpy, rot_x, rot_z, transform
+from modarm.library import ACTUATED_TYPES, Connector, ModuleDef, ModuleLibrary, check_mate
+from modarm.plant import Plant
+from modarm.xml_safe import parse_xml
+
+BASE_LINK = "base_link"
+
+#: Distinct instance colours (r, g, b, a), cycled (Tableau 10).
+PALETTE: tuple[tuple[float, float, float, float], ...] = (
+    (0.122, 0.467, 0.706, 1.0),
+    (1.000, 0.498, 0.055, 1.0),
+    (0.173, 0.627, 0.173, 1.0),
+    (0.839, 0.153, 0.157, 1.0),
+    (0.580, 0.404, 0.741, 1.0),
+    (0.549, 0.337, 0.294, 1.0),
+    (0.890, 0.467, 0.761, 1.0),
+    (0.498, 0.498, 0.498, 1.0),
+    (0.737, 0.741, 0.133, 1.0),
+    (0.090, 0.745, 0.812, 1.0),
+)
+
+
+@dataclass(frozen=True)
+class InstanceInfo:
+    """A module instance in a built robot.
+
+    Attributes:
+        name: instance name.
+        module: module name.
+        color: display colour (r, g, b, a) in [0, 1].
+        links: the instance's link names in the composed URDF.
+        joints: the instance's actuated joint names in the composed URDF.
+    """
+
+    name: str
+    module: str
+    color: tuple[float, float, float, float]
+    links: tuple[str, ...]
+    joints: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A composed robot: URDF text, Pinocchio models and the plant.
+
+    Treat ``model`` as read-only: the plant and the geometry models refer to it.
+    """
+
+    name: str
+    urdf: str
+    model: pin.Model
+    visual_model: pin.GeometryModel
+    collision_model: pin.GeometryModel
+    plant: Plant
+    instances: tuple[InstanceInfo, ...]
+    tool_frame: str
+    mesh_dir: Path
+    source: Path | None = None
+    source_sha256: str | None = None
+    spec: AssemblySpec | None = field(default=None, compare=False)
+
+    @property
+    def dof(self) -> int:
+        """Number of actuated joints."""
+        return self.model.nv
+
+    def joint_axes_world(self, q: object | None = None) -> list[np.ndarray]:
+        """Each joint's axis in the world frame at configuration q (default zero), (3,) each."""
+        q = np.zeros(self.model.nq) if q is None else np.asarray(q, dtype=float)
+        data = self.model.createData()
+        pin.forwardKinematics(self.model, data, q)
+        axes = []
+        for j in range(1, self.model.njoints):
+            joint = self.model.joints[j]
+            local = _joint_axis(joint)
+            axes.append(data.oMi[j].rotation @ local)
+        return axes
+
+
+def _joint_axis(joint: pin.JointModel) -> np.ndarray:
+    short = joint.shortname()
+    if short.endswith(("RX", "PX")):
+        return np.array([1.0, 0.0, 0.0])
+    if short.endswith(("RY", "PY")):
+        return np.array([0.0, 1.0, 0.0])
+    if short.endswith(("RZ", "PZ")):
+        return np.array([0.0, 0.0, 1.0])
+    return np.asarray(joint.extract().axis, dtype=float).copy()
+
+
+def _placement_xml(parent: etree._Element, t: np.ndarray) -> None:
+    etree.SubElement(parent, "origin", xyz=fmt(t[:3, 3]), rpy=fmt(matrix_to_rpy(t[:3, :3])))
+
+
+def _mate_transform(parent_frame: np.ndarray, child: Connector, twist_deg: float) -> np.ndarray:
+    return parent_frame @ rot_z(math.radians(twist_deg)) @ rot_x(math.pi) @ inverse(child.placement)
+
+
+def _find_connector(
+    module: ModuleDef, name: str, *, instance: str, want_input: bool, source: str | None
+) -> Connector:
+    pool = module.inputs() if want_input else module.outputs()
+    by_name = {c.name: c for c in pool}
+    if name not in by_name:
+        raise ConnectorNotFoundError(
+            instance,
+            module.name,
+            name,
+            by_name,
+            source=source,
+            role="input connector" if want_input else "output connector",
+        )
+    return by_name[name]
+
+
+def compose_urdf(spec: AssemblySpec, library: ModuleLibrary) -> tuple[str, dict]:
+    """Validate the mates of ``spec`` and write the composed URDF text.
+
+    Returns:
+        (urdf_text, info) where info holds per-instance modules, link and joint names,
+        connector frames (link, placement) and the set of mated connectors.
+
+    Raises:
+        UnknownModuleError, UnknownInstanceError, ConnectorNotFoundError,
+        ConnectorMismatchError, ConnectorReusedError, TwistNotAllowedError,
+        NoActuatedJointError, AssemblyFormatError.
+    """
+    src = spec.source
+    modules: dict[str, ModuleDef] = {}
+    used: dict[str, str] = {}
+    robot_el = etree.Element("robot", name=spec.name)
+    etree.SubElement(robot_el, "link", name=BASE_LINK)
+    base_frame = transform(spec.base.xyz, spec.base.rpy)
+    instance_links: dict[str, tuple[str, ...]] = {}
+    instance_joints: dict[str, tuple[str, ...]] = {}
+    names_seen: dict[str, str] = {BASE_LINK: "(base)"}
+    rotor: dict[str, float] = {}
+
+    for idx, inst in enumerate(spec.instances):
+        module = library.get(inst.module, source=src, instance=inst.name)
+        child_conn = _find_connector(
+            module, inst.connector, instance=inst.name, want_input=True, source=src
+        )
+        if inst.parent is None:
+            allowed = child_conn.twists_deg
+            if not any(abs((inst.twist_deg - a + 180) % 360 - 180) < 1e-6 for a in allowed):
+                raise TwistNotAllowedError(
+                    inst.twist_deg,
+                    allowed,
+                    instance=inst.name,
+                    connector=child_conn.name,
+                    source=src,
+                )
+            parent_link = BASE_LINK
+            parent_frame = base_frame
+        else:
+            if inst.parent not in modules:
+                raise UnknownInstanceError(inst.name, inst.parent, modules, source=src)
+            pmod = modules[inst.parent]
+            pconn = _find_connector(
+                pmod, inst.parent_connector, instance=inst.parent, want_input=False, source=src
+            )
+            key = f"{inst.parent}.{pconn.name}"
+            if key in used:
+                raise ConnectorReusedError(key, used[key], inst.name, source=src)
+            used[key] = inst.name
+            check_mate(
+                pconn,
+                child_conn,
+                inst.twist_deg,
+                parent_label=key,
+                child_label=f"{inst.name}.{child_conn.name}",
+                source=src,
+            )
+            parent_link = f"{inst.parent}_{pconn.link}"
+            parent_frame = pconn.placement
+        modules[inst.name] = module
+        t = _mate_transform(parent_frame, child_conn, inst.twist_deg)
+
+        mod_el = parse_xml(module.urdf.encode(), source=str(module.source))
+        rename = {lk: f"{inst.name}_{lk}" for lk in module.links}
+        links, joints = [], []
+        for el in mod_el:
+            if el.tag not in ("link", "joint"):
+                continue
+            new = f"{inst.name}_{el.get('name')}"
+            if new in names_seen:
+                raise AssemblyFormatError(
+                    f"name '{new}' of instance '{inst.name}' clashes with one of instance "
+                    f"'{names_seen[new]}'; rename an instance",
+                    source=src,
+                )
+            names_seen[new] = inst.name
+            el.set("name", new)
+            if el.tag == "link":
+                links.append(new)
+                for k, vis in enumerate(el.findall("visual")):
+                    for mat in vis.findall("material"):
+                        vis.remove(mat)
+                    etree.SubElement(vis, "material", name=f"{inst.name}_color_{k}")
+                    color_el = vis[-1]
+                    rgba = PALETTE[idx % len(PALETTE)]
+                    etree.SubElement(color_el, "color", rgba=fmt(rgba))
+                for mesh in el.iter("mesh"):
+                    mesh.set(
+                        "filename", str((module.source.parent / mesh.get("filename")).resolve())
+                    )
+            else:
+                for end in ("parent", "child"):
+                    e = el.find(end)
+                    e.set("link", rename[e.get("link")])
+                if el.get("type") in ACTUATED_TYPES:
+                    joints.append(new)
+                    orig = new[len(inst.name) + 1 :]
+                    if orig in module.rotor_inertia:
+                        rotor[new] = module.rotor_inertia[orig]
+            robot_el.append(el)
+        mount = etree.SubElement(robot_el, "joint", name=f"{inst.name}_mount", type="fixed")
+        if mount.get("name") in names_seen:
+            raise AssemblyFormatError(
+                f"name '{mount.get('name')}' clashes; rename an instance", source=src
+            )
+        names_seen[mount.get("name")] = inst.name
+        _placement_xml(mount, t)
+        etree.SubElement(mount, "parent", link=parent_link)
+        etree.SubElement(mount, "child", link=rename[module.root_link])
+        instance_links[inst.name] = tuple(links)
+        instance_joints[inst.name] = tuple(joints)
+
+    if not any(instance_joints.values()):
+        raise NoActuatedJointError(
+            "the assembly has no actuated joint; add a joint module "
+            f"(joint modules: {', '.join(sorted(m for m, d in library.modules.items() if d.dof))})",
+            source=src,
+        )
+    if rotor:
+        for jname, val in rotor.items():
+            etree.SubElement(robot_el, "actuator", joint=jname, rotor_inertia=repr(float(val)))
+    text = etree.tostring(
+        robot_el, pretty_print=True, xml_declaration=True, encoding="utf-8"
+    ).decode()
+    info = {"modules": modules, "links": instance_links, "joints": instance_joints, "used": used}
+    return text, info
+
+
+def read_rotor_inertia(urdf_text: str) -> dict[str, float]:
+    """The ``<actuator joint= rotor_inertia=>`` entries of a modarm URDF [kg.m^2]."""
+    root = parse_xml(urdf_text.encode(), source="urdf")
+    return {el.get("joint"): float(el.get("rotor_inertia", 0.0)) for el in root.findall("actuator")}
+
+
+def load_models(
+    urdf_text: str,
+    *,
+    gravity: object,
+    mesh_dirs: list[str] | None = None,
+    source: str | None = None,
+) -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel]:
+    """Pinocchio model and visual/collision geometry from URDF text, armature applied."""
+    try:
+        model = pin.buildModelFromXML(urdf_text)
+        visual = pin.buildGeomFromUrdfString(
+            model, urdf_text, pin.GeometryType.VISUAL, package_dirs=mesh_dirs or []
+        )
+        collision = pin.buildGeomFromUrdfString(
+            model, urdf_text, pin.GeometryType.COLLISION, package_dirs=mesh_dirs or []
+        )
+    except (RuntimeError, ValueError) as err:
+        raise ModuleFormatError(f"Pinocchio cannot load the URDF: {err}", source=source) from err
+    model.gravity.linear = np.asarray(gravity, dtype=float)
+    for jname, val in read_rotor_inertia(urdf_text).items():
+        if model.existJointName(jname):
+            jid = model.getJointId(jname)
+            model.armature[model.joints[jid].idx_v] = val
+    return model, visual, collision
+
+
+def _check_moving_inertia(
+    model: pin.Model, joint_owner: dict[str, str], source: str | None
+) -> None:
+    data = model.createData()
+    m = pin.crba(model, data, pin.neutral(model))
+    for j in range(1, model.njoints):
+        iv = model.joints[j].idx_v
+        if m[iv, iv] <= 1e-12:
+            name = model.names[j]
+            raise DanglingModuleError(
+                joint_owner.get(name, name),
+                source=source,
+                hint=f"joint '{name}' moves no mass: attach a link to its output",
+            )
+
+
+def build_robot(
+    spec: AssemblySpec, library: ModuleLibrary | None = None, *, source: Path | None = None
+) -> Robot:
+    """Validate ``spec`` against ``library`` and build the robot.
+
+    Raises:
+        AssemblyError subclasses for bad mates; ModuleLibraryError subclasses for bad modules.
+    """
+    library = library if library is not None else ModuleLibrary.load()
+    urdf, info = compose_urdf(spec, library)
+    model, visual, collision = load_models(
+        urdf, gravity=spec.gravity, mesh_dirs=[str(library.directory)], source=spec.source
+    )
+    owner = {j: inst for inst, js in info["joints"].items() for j in js}
+    _check_moving_inertia(model, owner, spec.source)
+
+    tool = None
+    for inst in spec.instances:
+        mod: ModuleDef = info["modules"][inst.name]
+        for conn in mod.connectors.values():
+            link_frame = model.getFrameId(f"{inst.name}_{conn.link}")
+            frame = model.frames[link_frame]
+            model.addFrame(
+                pin.Frame(
+                    f"{inst.name}_{conn.name}_connector",
+                    frame.parentJoint,
+                    link_frame,
+                    frame.placement * pin.SE3(conn.placement),
+                    pin.FrameType.OP_FRAME,
+                )
+            )
+    last = spec.instances[-1]
+    free = [
+        c
+        for c in info["modules"][last.name].outputs()
+        if f"{last.name}.{c.name}" not in info["used"]
+    ]
+    free.sort(key=lambda c: (c.name != "tcp", c.name))
+    tool = (
+        f"{last.name}_{free[0].name}_connector"
+        if free
+        else f"{last.name}_" + info["modules"][last.name].links[-1]
+    )
+
+    instances = tuple(
+        InstanceInfo(
+            name=inst.name,
+            module=inst.module,
+            color=PALETTE[i % len(PALETTE)],
+            links=info["links"][inst.name],
+            joints=info["joints"][inst.name],
+        )
+        for i, inst in enumerate(spec.instances)
+    )
+    sha = None
+    if source is not None and Path(source).is_file():
+        sha = hashlib.sha256(Path(source).read_bytes()).hexdigest()
+    return Robot(
+        name=spec.name,
+        urdf=urdf,
+        model=model,
+        visual_model=visual,
+        collision_model=collision,
+        plant=Plant(model, name=spec.name),
+        instances=instances,
+        tool_frame=tool,
+        mesh_dir=library.directory,
+        source=Path(source) if source else None,
+        source_sha256=sha,
+        spec=spec,
+    )
+
+
+def load_robot(path: str | Path, library: ModuleLibrary | None = None) -> Robot:
+    """Load an assembly file and build its robot (see :func:`build_robot`)."""
+    spec = load_assembly(path)
+    return build_robot(spec, library, source=Path(path))
+
+
+def robot_from_urdf(
+    urdf_path: str | Path,
+    *,
+    gravity: object = (0.0, 0.0, -9.81),
+    name: str | None = None,
+    mesh_dirs: list[str] | None = None,
+    tool_frame: str | None = None,
+) -> Robot:
+    """A :class:`Robot` from any fixed-base URDF file (e.g. a modarm export or a catalogue arm).
+
+    Each top-level link chain counts as one "instance" per actuated joint for colouring.
+    """
+    urdf_path = Path(urdf_path)
+    text = urdf_path.read_text()
+    model, visual, collision = load_models(
+        text, gravity=gravity, mesh_dirs=mesh_dirs, source=str(urdf_path)
+    )
+    instances = []
+    for j in range(1, model.njoints):
+        links = tuple(
+            f.name for f in model.frames if f.parentJoint == j and f.type == pin.FrameType.BODY
+        )
+        instances.append(
+            InstanceInfo(
+                name=model.names[j],
+                module="urdf",
+                color=PALETTE[(j - 1) % len(PALETTE)],
+                links=links,
+                joints=(model.names[j],),
+            )
+        )
+    tool = tool_frame or model.frames[len(model.frames) - 1].name
+    return Robot(
+        name=name or urdf_path.stem,
+        urdf=text,
+        model=model,
+        visual_model=visual,
+        collision_model=collision,
+        plant=Plant(model, name=name or urdf_path.stem),
+        instances=tuple(instances),
+        tool_frame=tool,
+        mesh_dir=Path(mesh_dirs[0]) if mesh_dirs else urdf_path.parent,
+        source=urdf_path,
+        source_sha256=hashlib.sha256(urdf_path.read_bytes()).hexdigest(),
+    )
