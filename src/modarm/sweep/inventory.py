@@ -11,6 +11,7 @@ An inventory file (YAML, see ``inventories/default.yaml``)::
     dof: [2, 7]              # DOF range of the assemblies, inclusive
     twists_deg: [0, 90, 180, 270]   # mounting twists the sweep may use [deg]
     max_modules: 14          # longest chain (number of module instances)
+    base_modules: [joint_l]  # optional: modules that may sit on the base (default: any)
     gravity: [0, 0, -9.81]   # [m/s^2]
 
 :class:`Inventory` checks the file on its own (``__post_init__``) and, with
@@ -32,7 +33,16 @@ import yaml
 
 from modarm.errors import SweepConfigError, UnknownModuleError
 
-_KEYS = ("name", "library", "modules", "dof", "twists_deg", "max_modules", "gravity")
+_KEYS = (
+    "name",
+    "library",
+    "modules",
+    "dof",
+    "twists_deg",
+    "max_modules",
+    "gravity",
+    "base_modules",
+)
 
 
 @dataclass(frozen=True)
@@ -47,6 +57,7 @@ class Inventory:
         max_modules: longest chain, in module instances.
         gravity: gravity of the assemblies, world frame [m/s^2], shape (3,).
         library: module library folder (None = the default library).
+        base_modules: modules allowed as the first instance (empty = any module).
         source: the inventory file, if loaded from one.
     """
 
@@ -58,6 +69,7 @@ class Inventory:
     max_modules: int = 16
     gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
     library: Path | None = None
+    base_modules: tuple[str, ...] = ()
     source: Path | None = None
 
     def __post_init__(self) -> None:
@@ -98,6 +110,13 @@ class Inventory:
         if not all(math.isfinite(t) and 0.0 <= t < 360.0 for t in self.twists_deg):
             raise SweepConfigError(
                 f"'twists_deg' must be finite angles in [0, 360), got {list(self.twists_deg)}",
+                source=src,
+            )
+        stray = sorted(set(self.base_modules) - set(names))
+        if stray:
+            raise SweepConfigError(
+                f"base_modules {stray} are not in the inventory; inventory modules: "
+                f"{', '.join(names)}",
                 source=src,
             )
         if len(self.gravity) != 3 or not all(math.isfinite(g) for g in self.gravity):
@@ -183,6 +202,7 @@ def parse_inventory(data: Mapping[str, Any], *, source: Path | None = None) -> I
         max_modules=data.get("max_modules", 16),
         gravity=gravity,
         library=library,
+        base_modules=tuple(str(m) for m in (data.get("base_modules") or ())),
         source=Path(source) if source else None,
     )
 
