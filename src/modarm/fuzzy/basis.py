@@ -1,0 +1,167 @@
+"""Normalised fuzzy basis vectors xi (eq. 10-12).
+
+A fuzzy logic system with singleton consequents theta_l, product inference and
+centre-average defuzzification is
+
+    y_hat(x) = sum_l theta_l prod_k mu^l_k(x_k) / sum_l prod_k mu^l_k(x_k)
+             = theta^T xi(x)                                       (10)-(12)
+
+with the normalised fuzzy basis vector
+
+    xi_l(x) = prod_k mu^l_k(x_k) / sum_m prod_k mu^m_k(x_k),
+
+so that xi_l >= 0 and sum_l xi_l = 1 whenever a rule fires; in particular a
+system whose consequents are all ones outputs 1 (the paper's initial theta).
+For Gaussian sets the products are formed directly; if they all underflow
+(an input more than ~38 widths beyond every centre) xi is evaluated in the log
+domain instead (a softmax of the summed log-grades), so it is always defined
+and the nearest rule dominates far outside the centres. With triangular sets
+and PAIRED rules it can happen that no rule fires (the two inputs fall in
+different sets); then, by convention, xi(x) = 0 and the system outputs 0.
+
+CONTRACT (used by the controller, the decomposition issue's least-squares fit
+of theta*, and the fast path)::
+
+    basis = FuzzyBasis((default_q_sets(), default_qd_sets()), RuleBase.PAIRED)
+    basis.size                 # L, number of rules (= length of theta)
+    basis.n_inputs             # number of scalar inputs (1 or 2)
+    basis.xi(q_i, qd_i)        # (L,) float array, normalised basis at one point
+    basis.xi_list(q_i, qd_i)   # the same values as a Python list (scalar fast path)
+    basis.xi_batch(X)          # X (B, n_inputs) -> (B, L)
+    basis.output(theta, *x)    # theta^T xi(x), float
+
+Inputs are positional scalars in the order of ``sets``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from modarm.errors import ControllerConfigError, DimensionError
+from modarm.fuzzy.membership import MembershipKind, MembershipSets
+from modarm.fuzzy.rules import RuleBase
+
+
+@dataclass(frozen=True, eq=False)
+class FuzzyBasis:
+    """The fuzzy basis of one fuzzy logic system.
+
+    Args:
+        sets: membership sets of each input, 1 or 2 entries. All inputs of one
+            system must use the same :class:`MembershipKind`.
+        rules: rule base (ignored for one input).
+    """
+
+    sets: tuple[MembershipSets, ...]
+    rules: RuleBase = RuleBase.PAIRED
+
+    def __post_init__(self) -> None:
+        sets = tuple(self.sets)
+        if len(sets) not in (1, 2):
+            raise ControllerConfigError(f"a fuzzy basis takes 1 or 2 inputs, got {len(sets)}")
+        if not isinstance(self.rules, RuleBase):
+            raise ControllerConfigError(
+                f"rule base {self.rules!r} is not one of " + ", ".join(r.name for r in RuleBase)
+            )
+        kinds = {s.kind for s in sets}
+        if len(kinds) != 1:
+            raise ControllerConfigError(
+                "all inputs of one fuzzy system must use the same membership kind, got "
+                + ", ".join(sorted(k.name for k in kinds))
+            )
+        if len(sets) == 2 and self.rules is RuleBase.PAIRED and sets[0].count != sets[1].count:
+            raise ControllerConfigError(
+                f"PAIRED rules need the same number of sets on both inputs, got "
+                f"{sets[0].count} ('{sets[0].name}') and {sets[1].count} ('{sets[1].name}'); "
+                "use RuleBase.GRID or equal counts"
+            )
+        object.__setattr__(self, "sets", sets)
+        object.__setattr__(self, "_gauss", sets[0].kind is MembershipKind.GAUSSIAN)
+
+    @property
+    def n_inputs(self) -> int:
+        """Number of scalar inputs."""
+        return len(self.sets)
+
+    @property
+    def size(self) -> int:
+        """Number of rules L (length of xi and of theta)."""
+        if len(self.sets) == 1 or self.rules is RuleBase.PAIRED:
+            return self.sets[0].count
+        return self.sets[0].count * self.sets[1].count
+
+    def _combine(self, parts: list[list[float]], log: bool) -> list[float]:
+        if len(parts) == 1:
+            return parts[0]
+        a, b = parts
+        if self.rules is RuleBase.PAIRED:
+            return (
+                [x + y for x, y in zip(a, b, strict=True)]
+                if log
+                else [x * y for x, y in zip(a, b, strict=True)]
+            )
+        if log:
+            return [x + y for x in a for y in b]
+        return [x * y for x in a for y in b]
+
+    def xi_list(self, *x: float) -> list[float]:
+        """Normalised fuzzy basis vector xi(x) as a Python list of L floats.
+
+        Args:
+            *x: the inputs as scalars, in the order of ``sets`` (e.g. q_i [rad],
+                qd_i [rad/s] for f_hat_i).
+        """
+        if len(x) != len(self.sets):
+            raise DimensionError("x", (len(self.sets),), (len(x),))
+        w = self._combine([s.grades_list(v) for s, v in zip(self.sets, x, strict=True)], False)
+        total = sum(w)
+        if total > 1e-300:
+            inv = 1.0 / total
+            return [v * inv for v in w]
+        if not self._gauss:
+            return [0.0] * len(w)
+        # Gaussian products underflowed: normalise in the log domain (softmax)
+        la = self._combine([s.log_grades_list(v) for s, v in zip(self.sets, x, strict=True)], True)
+        top = max(la)
+        w = [math.exp(v - top) for v in la]
+        inv = 1.0 / sum(w)
+        return [v * inv for v in w]
+
+    def xi(self, *x: float) -> np.ndarray:
+        """Normalised fuzzy basis vector xi(x), shape (L,).
+
+        Args:
+            *x: the inputs as scalars, in the order of ``sets`` (e.g. q_i [rad],
+                qd_i [rad/s] for f_hat_i).
+
+        Returns:
+            xi with xi_l >= 0 and sum xi_l = 1 (or all zeros when no triangular
+            rule fires).
+        """
+        return np.array(self.xi_list(*x))
+
+    def xi_batch(self, x: object) -> np.ndarray:
+        """xi at B points: x shape (B, n_inputs) -> (B, L)."""
+        arr = np.asarray(x, dtype=float)
+        if arr.ndim == 1 and self.n_inputs == 1:
+            arr = arr[:, None]
+        if arr.ndim != 2 or arr.shape[1] != self.n_inputs:
+            raise DimensionError("x", f"(B, {self.n_inputs})", arr.shape)
+        out = np.empty((arr.shape[0], self.size))
+        for k, row in enumerate(arr):
+            out[k] = self.xi(*row)
+        return out
+
+    def output(self, theta: object, *x: float) -> float:
+        """theta^T xi(x): the fuzzy system's output (eq. 10-12)."""
+        th = np.asarray(theta, dtype=float)
+        if th.shape != (self.size,):
+            raise DimensionError("theta", (self.size,), th.shape)
+        return float(th @ self.xi(*x))
+
+    def to_dict(self) -> dict:
+        """JSON-serialisable description."""
+        return {"rules": self.rules.value, "sets": [s.to_dict() for s in self.sets]}
