@@ -1,0 +1,104 @@
+"""``modarm view``: show an assembly (and a replay) in the Meshcat browser viewer.
+
+Live (default): starts a Meshcat server on 127.0.0.1 (or uses ``--zmq-url``),
+draws the assembly with one colour per module instance, prints the URL and
+serves until interrupted (Ctrl-C). With ``--results run.npz`` the simulation
+plays as an animation with a ghost reference robot and the end-effector paths.
+With ``--html out.html`` it writes a self-contained page instead (no server).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import signal
+import sys
+import webbrowser
+from pathlib import Path
+
+from modarm.errors import ModarmError
+
+NAME = "view"
+HELP = "show an assembly (and optionally a simulation replay) in the Meshcat browser viewer"
+
+_URDF_SUFFIXES = (".urdf",)
+_ASSEMBLY_SUFFIXES = (".yaml", ".yml")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Declare the options of ``modarm view``."""
+    parser.add_argument("file", type=Path, help="assembly file (.yaml) or URDF (.urdf)")
+    parser.add_argument("--results", type=Path, help="results .npz to replay (t, q, q_ref)")
+    parser.add_argument("--html", type=Path, help="write a self-contained HTML page and exit")
+    parser.add_argument("--frames", action="store_true", help="draw the connector frames")
+    parser.add_argument("--joint-axes", action="store_true", help="draw the joint axes")
+    parser.add_argument("--no-open", action="store_true", help="do not open a browser")
+    parser.add_argument(
+        "--zmq-url", help="use a running Meshcat server (e.g. tcp://127.0.0.1:6000) and exit"
+    )
+    parser.add_argument("--fps", type=float, default=30.0, help="animation frame rate [1/s]")
+
+
+def _load(path: Path):
+    from modarm.robot import load_robot, robot_from_urdf
+
+    if path.suffix.lower() in _URDF_SUFFIXES:
+        if not path.is_file():
+            raise _input_error(path)
+        return robot_from_urdf(path)
+    if path.suffix.lower() in _ASSEMBLY_SUFFIXES:
+        return load_robot(path)
+    raise _input_error(path)
+
+
+def _input_error(path: Path) -> ModarmError:
+    from modarm.errors import ViewerError
+
+    if not path.is_file():
+        return ViewerError("file not found", source=str(path))
+    valid = ", ".join(_ASSEMBLY_SUFFIXES + _URDF_SUFFIXES)
+    return ViewerError(f"unknown file type '{path.suffix}'; valid: {valid}", source=str(path))
+
+
+def _interrupt_on_sigterm() -> None:
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, handler)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``modarm view``; returns the exit code."""
+    from modarm.viewer.html import as_trajectory, build_scene, export_html
+    from modarm.viewer.scene import SceneOptions
+    from modarm.viewer.server import MeshcatServer, connect
+
+    robot = _load(args.file)
+    results = as_trajectory(args.results) if args.results is not None else None
+    options = SceneOptions(frames=args.frames, joint_axes=args.joint_axes)
+    if args.html is not None:
+        out = export_html(robot, results, args.html, options=options, fps=args.fps)
+        url = out.resolve().as_uri()
+        print(f"wrote {out}\nviewer: {url}", flush=True)
+        if not args.no_open:
+            webbrowser.open(url, new=2)
+        return 0
+    if args.zmq_url is not None:
+        vis = connect(args.zmq_url)
+        build_scene(vis, robot, results, options=options, fps=args.fps)
+        print(f"viewer: {vis.url()}", flush=True)
+        if not args.no_open:
+            webbrowser.open(vis.url(), new=2)
+        return 0
+    _interrupt_on_sigterm()
+    with MeshcatServer.start() as server:
+        vis = server.visualizer()
+        build_scene(vis, robot, results, options=options, fps=args.fps)
+        print(f"viewer: {server.address.web_url}", flush=True)
+        print(f"zmq_url: {server.address.zmq_url}", flush=True)
+        print("serving; press Ctrl-C to stop", file=sys.stderr, flush=True)
+        if not args.no_open:
+            webbrowser.open(server.address.web_url, new=2)
+        with contextlib.suppress(KeyboardInterrupt):
+            server.wait()
+    return 0

@@ -1,0 +1,59 @@
+"""Entry point of the loopback-only Meshcat server process.
+
+Run as ``python -m modarm.viewer._bridge``. meshcat 0.3.2's ``meshcat-server``
+binds its ZeroMQ socket to the host it is given, but its Tornado web server calls
+``Application.listen(port)`` without an address, which listens on every interface
+(``0.0.0.0`` and ``::``). This module runs the same bridge with the web server
+forced onto ``127.0.0.1``. It prints ``zmq_url=...`` and ``web_url=...`` on two
+lines, like ``meshcat-server``, then serves until killed.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import sys
+
+import tornado.web
+from meshcat.servers import zmqserver
+
+LOOPBACK = "127.0.0.1"
+
+
+class _LoopbackApplication(tornado.web.Application):
+    """A Tornado application whose ``listen`` always binds the loopback address."""
+
+    def listen(self, port, address=None, **kwargs):  # noqa: D401 - tornado signature
+        return super().listen(port, address=LOOPBACK, **kwargs)
+
+
+class LoopbackBridge(zmqserver.ZMQWebSocketBridge):
+    """meshcat's ZMQ/WebSocket bridge with both sockets on ``127.0.0.1``."""
+
+    def __init__(self) -> None:
+        super().__init__(host=LOOPBACK)
+
+    def make_app(self) -> tornado.web.Application:
+        return _LoopbackApplication(
+            [
+                (
+                    r"/static/(.*)",
+                    zmqserver.StaticFileHandlerNoCache,
+                    {"path": zmqserver.VIEWER_ROOT, "default_filename": zmqserver.VIEWER_HTML},
+                ),
+                (r"/", zmqserver.WebSocketHandler, {"bridge": self}),
+            ]
+        )
+
+
+def main() -> int:
+    """Start the bridge, announce its URLs on stdout and serve forever."""
+    bridge = LoopbackBridge()
+    print(f"zmq_url={bridge.zmq_url}", flush=True)
+    print(f"web_url={bridge.web_url}", flush=True)
+    with contextlib.suppress(KeyboardInterrupt):
+        bridge.run()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

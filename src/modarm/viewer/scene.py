@@ -1,0 +1,354 @@
+"""A robot's visual geometry in Meshcat, one colour per module instance.
+
+:func:`draw_robot` loads every visual geometry object of a robot under
+``/meshcat/modarm/<name>/visuals`` with Pinocchio's ``MeshcatVisualizer``,
+painting the links of each module instance in that instance's colour, and can
+add a triad (x red, y green, z blue) at every connector frame and a line along
+every joint axis. It returns a :class:`RobotScene`, which knows the Meshcat path
+and the world placement of every node it drew for any configuration ``q``, so
+the same object poses the robot live (:meth:`RobotScene.display`) and feeds
+animations (:mod:`modarm.viewer.replay`).
+
+The robot argument is a :class:`modarm.robot.Robot` (``model``, ``visual_model``,
+``instances``); any object with those attributes works.
+"""
+
+from __future__ import annotations
+
+import colorsys
+import contextlib
+import io
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import meshcat
+import meshcat.geometry as mg
+import numpy as np
+import pinocchio as pin
+from pinocchio.visualize import MeshcatVisualizer
+
+from modarm.errors import DimensionError, ViewerError
+from modarm.viewer.server import ROOT
+
+RGBA = tuple[float, float, float, float]
+
+#: Qualitative palette used when the instances' own colours are missing or not distinct.
+PALETTE: tuple[RGBA, ...] = (
+    (0.894, 0.102, 0.110, 1.0),  # red
+    (0.216, 0.494, 0.722, 1.0),  # blue
+    (0.302, 0.686, 0.290, 1.0),  # green
+    (1.000, 0.498, 0.000, 1.0),  # orange
+    (0.596, 0.306, 0.639, 1.0),  # purple
+    (0.651, 0.337, 0.157, 1.0),  # brown
+    (0.969, 0.506, 0.749, 1.0),  # pink
+    (0.000, 0.700, 0.700, 1.0),  # teal
+)
+
+#: Colour of the reference ("ghost") robot; the alpha makes it translucent.
+GHOST_COLOR: RGBA = (0.85, 0.85, 0.90, 0.35)
+
+_TRIAD_POSITIONS = np.array(
+    [[0, 0, 0], [1, 0, 0], [0, 0, 0], [0, 1, 0], [0, 0, 0], [0, 0, 1]], dtype=np.float32
+).T  # (3, 6)
+_TRIAD_COLORS = np.array(
+    [[1, 0, 0], [1, 0, 0], [0, 0.8, 0], [0, 0.8, 0], [0, 0, 1], [0, 0, 1]], dtype=np.float32
+).T  # (3, 6)
+_AXIS_COLOR = 0xFFD400
+#: Background colour (r, g, b in [0, 1]) set by :func:`set_background`.
+BACKGROUND_RGB = (0.92, 0.92, 0.92)
+_MIN_HUE_GAP = 1.0 / 24.0  # 15 deg of hue
+
+
+@dataclass(frozen=True)
+class SceneOptions:
+    """What to draw besides the visual geometry.
+
+    Attributes:
+        frames: draw a triad at every connector frame (fixed frames of the URDF).
+        joint_axes: draw each joint's axis as a line through the joint origin.
+        axis_length: length of the triad arms and of the joint-axis lines [m].
+    """
+
+    frames: bool = False
+    joint_axes: bool = False
+    axis_length: float = 0.1
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.axis_length) and self.axis_length > 0.0):
+            raise ViewerError(f"axis_length must be a positive length [m], got {self.axis_length}")
+
+
+@dataclass(frozen=True)
+class Placement:
+    """World placement of one Meshcat node.
+
+    Attributes:
+        transform: (4, 4) homogeneous transform world <- node, without scaling.
+        scale: (3,) scale applied to the node's geometry (mesh scale), 1 for none.
+    """
+
+    transform: np.ndarray
+    scale: np.ndarray
+
+    def matrix(self) -> np.ndarray:
+        """(4, 4) transform with the scale folded into the rotation columns."""
+        out = self.transform.copy()
+        out[:3, :3] = out[:3, :3] * self.scale[None, :]
+        return out
+
+
+@dataclass(frozen=True)
+class RobotScene:
+    """The nodes :func:`draw_robot` created and how to place them.
+
+    Attributes:
+        name: node name under ``/meshcat/modarm`` (``robot``, ``ghost``).
+        model: the Pinocchio model the placements are computed with.
+        geometry_paths: Meshcat path (relative to the visualizer root) per visual
+            geometry object, in ``visual_model.geometryObjects`` order.
+        frame_paths: Meshcat path per drawn connector frame, keyed by frame id.
+        axis_paths: Meshcat path per drawn joint axis, keyed by joint id.
+        colors: colour per instance name (empty for a uniformly coloured robot).
+        geometry_colors: colour used per geometry object name.
+    """
+
+    name: str
+    model: pin.Model
+    visual_model: pin.GeometryModel
+    viewer: meshcat.Visualizer
+    geometry_paths: tuple[str, ...]
+    frame_paths: Mapping[int, str] = field(default_factory=dict)
+    axis_paths: Mapping[int, str] = field(default_factory=dict)
+    colors: Mapping[str, RGBA] = field(default_factory=dict)
+    geometry_colors: Mapping[str, RGBA] = field(default_factory=dict)
+
+    @property
+    def root(self) -> str:
+        """Meshcat path of this robot's group, e.g. ``modarm/robot``."""
+        return f"{ROOT}/{self.name}"
+
+    def placements(self, q: np.ndarray) -> dict[str, Placement]:
+        """World placement of every node at configuration ``q``.
+
+        Args:
+            q: (nq,) joint positions [rad] or [m].
+        """
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.model.nq,):
+            raise DimensionError("q", (self.model.nq,), q.shape)
+        data = self.model.createData()
+        gdata = self.visual_model.createData()
+        pin.forwardKinematics(self.model, data, q)
+        pin.updateFramePlacements(self.model, data)
+        pin.updateGeometryPlacements(self.model, data, self.visual_model, gdata)
+        out: dict[str, Placement] = {}
+        ones = np.ones(3)
+        for gid, path in enumerate(self.geometry_paths):
+            scale = np.asarray(self.visual_model.geometryObjects[gid].meshScale, dtype=float)
+            out[path] = Placement(gdata.oMg[gid].homogeneous.copy(), scale.copy())
+        for fid, path in self.frame_paths.items():
+            out[path] = Placement(data.oMf[fid].homogeneous.copy(), ones)
+        for jid, path in self.axis_paths.items():
+            out[path] = Placement(data.oMi[jid].homogeneous.copy(), ones)
+        return out
+
+    def display(self, q: np.ndarray) -> None:
+        """Pose the drawn robot at configuration ``q`` (live ``set_transform``)."""
+        for path, placement in self.placements(q).items():
+            self.viewer[path].set_transform(placement.matrix())
+
+
+def instance_colors(robot) -> dict[str, RGBA]:
+    """One distinct colour per module instance.
+
+    The instances' own colours (``robot.instances[i].color``) are kept when every
+    one is set and their hues differ by at least 15 deg (or the colours are
+    otherwise pairwise distinct greys); otherwise the :data:`PALETTE` is used in
+    instance order.
+    """
+    instances = tuple(getattr(robot, "instances", ()) or ())
+    own = [getattr(inst, "color", None) for inst in instances]
+    if own and all(c is not None and len(c) == 4 for c in own) and _distinct(own):
+        return {inst.name: tuple(float(x) for x in inst.color) for inst in instances}
+    return {inst.name: PALETTE[i % len(PALETTE)] for i, inst in enumerate(instances)}
+
+
+def _distinct(colors: Sequence[Sequence[float]]) -> bool:
+    hls = [colorsys.rgb_to_hls(*map(float, c[:3])) for c in colors]
+    for i in range(len(hls)):
+        for j in range(i):
+            dh = abs(hls[i][0] - hls[j][0])
+            dh = min(dh, 1.0 - dh)
+            both_saturated = hls[i][2] > 0.2 and hls[j][2] > 0.2
+            if both_saturated and dh < _MIN_HUE_GAP:
+                return False
+            if not both_saturated and np.allclose(colors[i][:3], colors[j][:3], atol=0.1):
+                return False
+    return True
+
+
+def link_owner(robot) -> dict[str, str]:
+    """Instance name per URDF link name (links of no instance are absent)."""
+    owner: dict[str, str] = {}
+    for inst in getattr(robot, "instances", ()) or ():
+        for link in inst.links:
+            owner[link] = inst.name
+    return owner
+
+
+def connector_frame_ids(model: pin.Model) -> list[int]:
+    """Frames drawn as connector triads.
+
+    The assembler adds every module connector to the model as an operational
+    frame (``<instance>_<connector>_connector``); those are the ``OP_FRAME``
+    frames. A model without any (a plain URDF) gets its fixed links instead:
+    ``BODY`` frames attached by a ``FIXED_JOINT`` (the ``universe`` excluded).
+    """
+    ops = [fid for fid, f in enumerate(model.frames) if f.type == pin.FrameType.OP_FRAME]
+    if ops:
+        return ops
+    return [
+        fid
+        for fid, f in enumerate(model.frames)
+        if fid > 0
+        and f.type == pin.FrameType.BODY
+        and model.frames[f.parentFrame].type == pin.FrameType.FIXED_JOINT
+    ]
+
+
+def joint_axis(model: pin.Model, joint_id: int) -> np.ndarray:
+    """Unit axis (3,) of a 1-DOF joint in its own frame (angular part for revolute
+    joints, linear part for prismatic ones)."""
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    s = np.asarray(data.joints[joint_id].S).reshape(6, -1)[:, 0]
+    lin, ang = s[:3], s[3:]
+    axis = ang if np.linalg.norm(ang) > 1e-12 else lin
+    return axis / np.linalg.norm(axis)
+
+
+def draw_robot(
+    vis: meshcat.Visualizer,
+    robot,
+    *,
+    name: str = "robot",
+    color: RGBA | None = None,
+    options: SceneOptions | None = None,
+) -> RobotScene:
+    """Draw ``robot`` under ``/meshcat/modarm/<name>`` and pose it at ``q = neutral``.
+
+    Args:
+        vis: a Meshcat visualizer (live server or an offline recorder).
+        robot: the robot (``model``, ``visual_model``, ``instances``).
+        name: node name of this drawing (``robot``; ``ghost`` for the reference).
+        color: one colour for every link (e.g. :data:`GHOST_COLOR`); ``None``
+            paints each instance in its colour (:func:`instance_colors`) and keeps
+            the URDF colour of links that belong to no instance.
+        options: frames and joint axes (default: neither).
+
+    Raises:
+        ViewerError: ``robot`` has no visual geometry.
+    """
+    options = options or SceneOptions()
+    visual_model = robot.visual_model.copy()
+    if visual_model.ngeoms == 0:
+        raise ViewerError(f"robot '{getattr(robot, 'name', '?')}' has no visual geometry")
+    model = robot.model
+    colors = {} if color is not None else instance_colors(robot)
+    owner = link_owner(robot)
+    viz = MeshcatVisualizer(model, None, visual_model)
+    with contextlib.redirect_stdout(io.StringIO()):
+        viz.initViewer(viewer=vis)
+    viz.viewerRootNodeName = f"{ROOT}/{name}"
+    viz.viewerVisualGroupName = f"{ROOT}/{name}/visuals"
+    geometry_paths, geometry_colors = [], {}
+    for go in visual_model.geometryObjects:
+        link = model.frames[go.parentFrame].name
+        rgba = color if color is not None else colors.get(owner.get(link, ""))
+        if rgba is not None:
+            go.meshColor = np.asarray(rgba, dtype=float)
+            go.overrideMaterial = True  # also repaints Collada meshes
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            viz.loadViewerGeometryObject(go, pin.GeometryType.VISUAL, rgba)
+        if caught:
+            raise ViewerError(
+                f"geometry '{go.name}' (link '{link}') could not be drawn: {caught[0].message}"
+            )
+        geometry_paths.append(viz.getViewerNodeName(go, pin.GeometryType.VISUAL))
+        geometry_colors[go.name] = tuple(float(x) for x in go.meshColor)
+    frame_paths: dict[int, str] = {}
+    if options.frames:
+        for fid in connector_frame_ids(model):
+            path = f"{ROOT}/{name}/frames/{model.frames[fid].name}"
+            vis[path].set_object(_triad(options.axis_length))
+            frame_paths[fid] = path
+    axis_paths: dict[int, str] = {}
+    if options.joint_axes:
+        for jid in range(1, model.njoints):
+            if model.joints[jid].nv != 1:
+                continue
+            path = f"{ROOT}/{name}/axes/{model.names[jid]}"
+            vis[path].set_object(_axis_line(joint_axis(model, jid), options.axis_length))
+            axis_paths[jid] = path
+    scene = RobotScene(
+        name=name,
+        model=model,
+        visual_model=visual_model,
+        viewer=vis,
+        geometry_paths=tuple(geometry_paths),
+        frame_paths=frame_paths,
+        axis_paths=axis_paths,
+        colors=colors,
+        geometry_colors=geometry_colors,
+    )
+    scene.display(pin.neutral(model))
+    return scene
+
+
+def set_background(vis: meshcat.Visualizer) -> None:
+    """A light grey, uniform background (the robot's colours stand out on it)."""
+    vis["/Background"].set_property("top_color", list(BACKGROUND_RGB))
+    vis["/Background"].set_property("bottom_color", list(BACKGROUND_RGB))
+
+
+def _triad(length: float) -> mg.LineSegments:
+    return mg.LineSegments(
+        mg.PointsGeometry(position=length * _TRIAD_POSITIONS, color=_TRIAD_COLORS),
+        mg.LineBasicMaterial(linewidth=2, vertexColors=True),
+    )
+
+
+def _axis_line(axis: np.ndarray, length: float) -> mg.LineSegments:
+    ends = np.stack([-0.75 * length * axis, 0.75 * length * axis], axis=1).astype(np.float32)
+    return mg.LineSegments(
+        mg.PointsGeometry(position=ends), mg.LineBasicMaterial(color=_AXIS_COLOR)
+    )
+
+
+def frame_camera(vis: meshcat.Visualizer, points: np.ndarray, margin: float = 0.1) -> np.ndarray:
+    """Point the default camera at the world origin from far enough to see ``points``.
+
+    meshcat 0.3.2's orbit controls always target the origin, so the camera is
+    placed along the fixed direction ``(0.5, -1, 0.6)`` at distance
+    ``d = 1.7 (R + margin)`` [m], with ``R`` the largest ``|p|`` over ``points``;
+    meshcat's 75 deg vertical field of view then contains the sphere of radius
+    ``R + margin`` about the origin (``d > (R + margin) / sin(37.5 deg)``).
+
+    Args:
+        vis: the visualizer.
+        points: (3, N) world points [m] to keep in view.
+        margin: added to ``R`` for the geometry's own extent [m].
+
+    Returns:
+        (3,) camera position in world coordinates [m].
+    """
+    points = np.asarray(points, dtype=float).reshape(3, -1)
+    radius = float(np.max(np.linalg.norm(points, axis=0), initial=0.0)) + margin
+    direction = np.array([0.5, -1.0, 0.6])
+    position = 1.7 * radius * direction / np.linalg.norm(direction)
+    # The camera node is rotated: meshcat (three.js, y up) coordinates are (x, z, -y).
+    three = [float(position[0]), float(position[2]), float(-position[1])]
+    vis["/Cameras/default/rotated/<object>"].set_property("position", three)
+    return position
