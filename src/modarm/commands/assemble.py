@@ -1,0 +1,30 @@
+"""``modarm assemble FILE -o robot.urdf``: compose an assembly and export its URDF."""
+
+from __future__ import annotations
+
+import argparse
+
+NAME = "assemble"
+HELP = "compose an assembly file into one URDF (written atomically) and print a summary"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("file", help="assembly YAML file")
+    parser.add_argument("-o", "--output", help="URDF file to write (default: print summary only)")
+    parser.add_argument("--modules", help="module library folder (default: the shipped one)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from modarm.export import export_urdf
+    from modarm.library import ModuleLibrary
+    from modarm.robot import load_robot
+    from modarm.summary import summarize
+
+    library = ModuleLibrary.load(args.modules) if args.modules else None
+    robot = load_robot(args.file, library)
+    for line in summarize(robot).lines():
+        print(line)
+    if args.output:
+        export_urdf(robot, args.output)
+        print(f"wrote {args.output}")
+    return 0

@@ -1,0 +1,86 @@
+"""Catalogue arms from ``example-robot-data`` as :class:`modarm.robot.Robot` objects.
+
+Only the robot files of the wheel are used (its Python loader is a separate
+package that pins an older release); the URDF is loaded with Pinocchio as any
+other URDF, with the ``robots/`` folder as package directory for the meshes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from modarm.errors import UnknownModuleError
+from modarm.paths import example_robot_data_dir
+from modarm.plant import Plant
+from modarm.robot import Robot, load_models, robot_from_urdf
+
+
+@dataclass(frozen=True)
+class CatalogueEntry:
+    """Where one catalogue robot lives and how to reduce it to an arm.
+
+    Attributes:
+        urdf: path below ``robots/``.
+        tool_frame: end-effector frame name.
+        keep_joints: joints kept actuated (None: all); the others are locked at zero.
+    """
+
+    urdf: str
+    tool_frame: str
+    keep_joints: tuple[str, ...] | None = None
+
+
+CATALOGUE: dict[str, CatalogueEntry] = {
+    "ur5": CatalogueEntry("ur_description/urdf/ur5_robot.urdf", "tool0"),
+    "panda": CatalogueEntry(
+        "panda_description/urdf/panda.urdf",
+        "panda_hand",
+        keep_joints=tuple(f"panda_joint{i}" for i in range(1, 8)),
+    ),
+}
+
+
+def load_example_robot(name: str, *, gravity: object = (0.0, 0.0, -9.81)) -> Robot:
+    """Load catalogue robot ``name`` ("ur5", "panda") as a fixed-base arm.
+
+    Raises:
+        UnknownModuleError: ``name`` is not in :data:`CATALOGUE`.
+    """
+    if name not in CATALOGUE:
+        raise UnknownModuleError(name, CATALOGUE)
+    entry = CATALOGUE[name]
+    root = example_robot_data_dir()
+    path = root / entry.urdf
+    robot = robot_from_urdf(
+        path,
+        gravity=gravity,
+        name=name,
+        mesh_dirs=[str(root.parent.parent)],
+        tool_frame=entry.tool_frame,
+    )
+    if entry.keep_joints is None:
+        return robot
+    model, visual, collision = load_models(
+        robot.urdf, gravity=gravity, mesh_dirs=[str(root.parent.parent)], source=str(path)
+    )
+    lock = [model.getJointId(n) for n in model.names[1:] if n not in entry.keep_joints]
+    q0 = pin.neutral(model)
+    reduced, (rvis, rcol) = pin.buildReducedModel(model, [visual, collision], lock, q0)
+    reduced.gravity.linear = np.asarray(gravity, dtype=float)
+    kept = tuple(i for i in robot.instances if i.name in entry.keep_joints)
+    return Robot(
+        name=name,
+        urdf=robot.urdf,
+        model=reduced,
+        visual_model=rvis,
+        collision_model=rcol,
+        plant=Plant(reduced, name=name),
+        instances=kept,
+        tool_frame=entry.tool_frame,
+        mesh_dir=robot.mesh_dir,
+        source=robot.source,
+        source_sha256=robot.source_sha256,
+    )
