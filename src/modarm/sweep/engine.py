@@ -131,10 +131,13 @@ def connect(
         return
     try:
         client = Client(scheduler, timeout=timeout)
-    except (OSError, TimeoutError, ValueError) as err:
+    except Exception as err:  # noqa: BLE001 - refused, timed out, bad address, or not Dask
+        # (a non-Dask server answering the handshake makes distributed fail in odd ways,
+        # e.g. MemoryError on a garbage frame length): all mean "no scheduler there"
         raise SchedulerUnreachableError(
-            f"Dask scheduler '{scheduler}' is unreachable within {timeout:g} s ({err}); "
-            "start one with `dask scheduler` or omit --scheduler to use a local cluster"
+            f"Dask scheduler '{scheduler}' is unreachable within {timeout:g} s "
+            f"({type(err).__name__}: {str(err)[:200]}); start one with `dask scheduler` "
+            "or omit --scheduler to use a local cluster"
         ) from err
     try:
         yield client

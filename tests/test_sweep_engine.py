@@ -1,0 +1,223 @@
+"""The Dask sweep engine on a real LocalCluster (2 worker processes) with real runs.
+
+The work function is :func:`modarm.sweep.work.pd_work`: a closed-loop PD
+simulation on the Pinocchio forward dynamics of each generated assembly.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import socket
+import sqlite3
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+from modarm.errors import SchedulerUnreachableError
+from modarm.sweep.engine import connect, execute_run, run_sweep
+from modarm.sweep.generator import generate_assemblies
+from modarm.sweep.inventory import load_inventory
+from modarm.sweep.runs import ControllerKind, RunParams, RunStatus, RunTask
+from modarm.sweep.store import ResultStore
+from modarm.sweep.work import pd_work
+
+# ~8000 steps: slow enough (a few 0.1 s per run) for a kill to land mid-run
+SLOW = RunParams(controller=ControllerKind.PD, duration=8.0, dt=1e-3, settle_time=2.0)
+QUICK = RunParams(controller=ControllerKind.PD, duration=0.5, dt=1e-3, settle_time=0.2)
+
+
+@pytest.fixture(scope="module")
+def assemblies(inventory_path="inventories/default.yaml"):
+    from modarm.paths import REPO_ROOT
+
+    inv = load_inventory(REPO_ROOT / inventory_path)
+    return generate_assemblies(inv, 20, seed=7)
+
+
+def _tasks(assemblies, params):
+    return [RunTask(a.name, a.dof, a.spec_yaml, params) for a in assemblies]
+
+
+@pytest.fixture(scope="module")
+def client():
+    with connect(None, workers=2) as c:
+        yield c
+
+
+def _worker_pids(client) -> dict[str, int]:
+    return client.run(os.getpid)
+
+
+def _executing(dask_worker) -> list[str]:
+    return [str(ts.key) for ts in dask_worker.state.executing]
+
+
+def test_worker_killed_mid_sweep_records_every_run_exactly_once(tmp_path, assemblies):
+    tasks = _tasks(assemblies, SLOW)
+    assert len({t.key for t in tasks}) == 20
+    db = tmp_path / "sweep.sqlite"
+    killed: dict[str, object] = {}
+
+    with connect(None, workers=2) as client, ResultStore(db) as store:
+
+        def kill_one_worker(task, result, recorded):
+            if recorded != 4 or killed:
+                return
+            # wait until a worker is executing a run, then SIGKILL that worker process
+            deadline = time.monotonic() + 10.0
+            while time.monotonic() < deadline:
+                running = client.run(_executing)
+                busy = {addr: keys for addr, keys in running.items() if keys}
+                if busy:
+                    break
+                time.sleep(0.01)
+            addr, keys = sorted(busy.items())[0]
+            pid = _worker_pids(client)[addr]
+            os.kill(pid, signal.SIGKILL)
+            killed.update(pid=pid, keys=keys, rows_before=store.count())
+
+        assert len(client.scheduler_info()["workers"]) == 2
+        outcome = run_sweep(tasks, pd_work, store, client, on_record=kill_one_worker)
+        assert killed, "the worker kill never happened"
+        assert killed["keys"], "the killed worker was not running a run"
+        assert killed["rows_before"] == 4
+        assert outcome.total == 20 and outcome.skipped == 0
+        assert outcome.recorded == 20 and outcome.done == 20 and outcome.failed == 0
+
+        rows = store.rows()
+        assert sorted(r.key for r in rows) == sorted(t.key for t in tasks)
+        assert all(r.status is RunStatus.DONE for r in rows)
+        # the run that was in flight on the killed worker was redone by another process
+        inflight = [k.removeprefix("modarm-run-") for k in killed["keys"]]
+        by_key = {r.key: r for r in rows}
+        for key in inflight:
+            assert not by_key[key].worker.endswith(f":{killed['pid']}")
+
+        again = run_sweep(tasks, pd_work, store, client)
+        assert (again.total, again.skipped, again.recorded) == (20, 20, 0)
+        assert store.count() == 20
+
+    # the database opens with plain sqlite3, in another process
+    script = (
+        "import sqlite3, sys; c = sqlite3.connect(sys.argv[1]);"
+        "print(c.execute('select count(*), count(distinct key) from runs').fetchone());"
+        "print(c.execute('pragma journal_mode').fetchone()[0]);"
+        "print(c.execute('pragma integrity_check').fetchone()[0]);"
+        "print(c.execute(\"select count(*) from runs where status = 'done'\").fetchone()[0])"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", script, str(db)], capture_output=True, text=True, check=True
+    ).stdout.split()
+    assert out == ["(20,", "20)", "wal", "ok", "20"]
+    if shutil.which("sqlite3"):
+        cli = subprocess.run(
+            ["sqlite3", str(db), "select count(*) from runs;"],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        assert cli.stdout.strip() == "20"
+
+
+def test_failing_runs_are_recorded_and_do_not_stop_the_sweep(tmp_path, assemblies, client):
+    good = _tasks(assemblies[:6], QUICK)
+    # two real specs with a connector the module does not have: build_robot raises on the worker
+    bad = [
+        RunTask(
+            f"{a.name}_bad",
+            a.dof,
+            a.spec_yaml.replace("connector: input", "connector: nope", 1),
+            QUICK,
+        )
+        for a in assemblies[6:8]
+    ]
+    assert all("nope" in t.spec_yaml for t in bad)
+    with ResultStore(tmp_path / "s.sqlite") as store:
+        out = run_sweep(good + bad, pd_work, store, client)
+        assert (out.recorded, out.done, out.failed) == (8, 6, 2)
+        rows = {r.key: r for r in store.rows()}
+        for t in bad:
+            assert rows[t.key].status is RunStatus.FAILED
+            assert "ConnectorNotFoundError" in rows[t.key].error
+            assert "nope" in rows[t.key].error
+            assert rows[t.key].max_error is None
+        for t in good:
+            assert rows[t.key].status is RunStatus.DONE and rows[t.key].error is None
+            assert 0.0 <= rows[t.key].rms_error <= rows[t.key].max_error
+        # a re-run skips both done and failed runs; retry_failed resubmits only the failed ones
+        assert run_sweep(good + bad, pd_work, store, client).skipped == 8
+        retry = run_sweep(good + bad, pd_work, store, client, retry_failed=True)
+        assert (retry.skipped, retry.recorded, retry.failed) == (6, 2, 2)
+        assert store.count() == 8
+
+
+def test_execute_run_turns_an_exception_into_a_failed_result(assemblies):
+    task = _tasks(assemblies[:1], QUICK)[0]
+    broken = RunTask(task.assembly, task.dof, "chain: [", QUICK)
+    res = execute_run(pd_work, broken)
+    assert res.status is RunStatus.FAILED and res.metrics is None
+    assert res.error.startswith("AssemblyFormatError")
+    ok = execute_run(pd_work, task)
+    assert ok.status is RunStatus.DONE and ok.error is None and ok.wall_time > 0
+    assert ok.worker.endswith(f":{os.getpid()}")
+
+
+def _free_port() -> int:
+    """A free port below the ephemeral range (so a connect cannot hit its own source port)."""
+    for port in range(23456, 23556):
+        with socket.socket() as s:
+            try:
+                s.bind(("127.0.0.1", port))
+            except OSError:
+                continue
+            return port
+    raise RuntimeError("no free port in 23456..23555")
+
+
+def test_unreachable_scheduler_raises_quickly(tmp_path):
+    address = f"tcp://127.0.0.1:{_free_port()}"  # nobody listens there
+    with pytest.raises(SchedulerUnreachableError, match="127.0.0.1"), connect(address, timeout=1.0):
+        pass
+
+
+def test_a_server_that_is_not_a_scheduler_is_unreachable():
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen()
+
+    def answer_http():
+        while True:
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                return
+            with conn:
+                conn.sendall(b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n" * 4)
+
+    thread = threading.Thread(target=answer_http, daemon=True)
+    thread.start()
+    address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
+    try:
+        with (
+            pytest.raises(SchedulerUnreachableError, match="unreachable"),
+            connect(address, timeout=1.0),
+        ):
+            pass
+    finally:
+        server.close()
+
+
+def test_existing_scheduler_address_is_used(tmp_path, assemblies, client):
+    address = client.scheduler.address
+    tasks = _tasks(assemblies[:3], QUICK)
+    with connect(address, timeout=5.0) as remote, ResultStore(tmp_path / "r.sqlite") as store:
+        out = run_sweep(tasks, pd_work, store, remote)
+    assert out.done == 3
+    con = sqlite3.connect(tmp_path / "r.sqlite")
+    assert con.execute("select count(*) from runs where status='done'").fetchone()[0] == 3
+    con.close()
