@@ -1,0 +1,474 @@
+"""Numerical verification of the subsystem split (eq. 2-5) of one assembly.
+
+:func:`verify_plant` draws random states (fixed seed) and checks, on the batch:
+
+============================  =================================================  ==========
+check                         value                                              passes if
+============================  =================================================  ==========
+``quadrature``                max |local torque(3/5 points) - (4/7 points)|      <= tol
+``eq2_eq3_split``             max |M_i qdd_i + C_i qd_i + G_i + Z_i - RNEA_i|    <= tol
+``eq5_state_space``           max |f_i + g_i u_i + h_i - qdd_i(ABA)|             <= tol
+``local_christoffel``         max |k_i - 1/2 dM_i/dq_i|                          <= tol
+``local_inertia_positive``    min_i min_{q_i} M_i(q_i)                           > 0
+``interconnection_ratio``     max_i max|Z_i| / max|RNEA_i| on the samples        (info)
+``assumption2_strength``      max_ij d_ij of eq. (13), s_j := qd_j               (info)
+``mujoco_mass_matrix``        max |M - M_mujoco|                                 <= 1e-9
+``mujoco_bias``               max |C qd + G - qfrc_bias|                         <= 1e-9
+============================  =================================================  ==========
+
+Here Z_i is computed term by term from eq. (3) with the plant's CRBA M, Christoffel C
+and G (not from RNEA), so the second and third rows test the split against Pinocchio's
+RNEA and ABA. Tolerances are ``rtol * (1 + max |reference|)`` with rtol = 1e-9; the
+round-off observed on the shipped assemblies is ~1e-14 relative. The
+``assumption2_strength`` row uses s_j := qd_j (errors measured against rest with
+P_j B_j = [0, 1]^T) because no controller is involved; call
+:func:`modarm.decomposition.interconnection_bound_along` with a closed-loop run's s for
+the real figure.
+
+The MuJoCo rows (``Backend.MUJOCO``) load the exported URDF in MuJoCo (visual and
+collision elements removed, ``balanceinertia="false"``, armature copied from the model)
+and compare the joint-space inertia and the bias forces with Pinocchio.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
+
+import numpy as np
+
+from modarm.decomposition import (
+    Decomposition,
+    JointKind,
+    LocalSplit,
+    QuadratureSpec,
+    estimate_interconnection_bound,
+    joint_kinds,
+)
+from modarm.errors import ModarmError, VerificationError
+from modarm.plant import Plant
+
+
+class CheckKind(Enum):
+    """How a check's value is judged."""
+
+    UPPER_BOUND = "<="  # passes if value <= tolerance
+    LOWER_BOUND = ">"  # passes if value > tolerance
+    INFO = "info"  # reported, never fails
+
+
+class Backend(Enum):
+    """Second dynamics engines to compare against."""
+
+    MUJOCO = "mujoco"
+
+
+@dataclass(frozen=True)
+class Check:
+    """One row of the verification table.
+
+    Attributes:
+        name: check identifier (see the module table).
+        value: the measured figure (max error, minimum, ratio, ...).
+        tolerance: the bound it is compared with (None for INFO rows).
+        kind: how value and tolerance are compared.
+        unit: unit of value and tolerance.
+        detail: where the figure was attained (joint, sample), free text.
+    """
+
+    name: str
+    value: float
+    tolerance: float | None
+    kind: CheckKind
+    unit: str = ""
+    detail: str = ""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.kind, CheckKind):
+            raise VerificationError(f"check '{self.name}': kind must be a CheckKind")
+        if self.kind is not CheckKind.INFO and self.tolerance is None:
+            raise VerificationError(f"check '{self.name}': a tolerance is required")
+
+    @property
+    def passed(self) -> bool:
+        """Whether the check passes (INFO rows always pass; NaN never does)."""
+        if self.kind is CheckKind.INFO:
+            return True
+        if not np.isfinite(self.value):
+            return False
+        if self.kind is CheckKind.UPPER_BOUND:
+            return bool(self.value <= self.tolerance)
+        return bool(self.value > self.tolerance)
+
+    def to_dict(self) -> dict:
+        """JSON-ready row."""
+        return {
+            "check": self.name,
+            "value": float(self.value),
+            "tolerance": None if self.tolerance is None else float(self.tolerance),
+            "comparison": self.kind.value,
+            "unit": self.unit,
+            "passed": self.passed,
+            "detail": self.detail,
+        }
+
+
+@dataclass(frozen=True)
+class VerificationReport:
+    """The result table of :func:`verify_plant`.
+
+    Attributes:
+        robot: robot name.
+        checks: the rows, in order.
+        samples: number of random states.
+        seed: seed of the state sampler.
+        split: the local split verified.
+        d: the Assumption 2 coefficients d_ij behind ``assumption2_strength``, (n, n).
+    """
+
+    robot: str
+    checks: tuple[Check, ...]
+    samples: int
+    seed: int
+    split: LocalSplit
+    d: tuple[tuple[float, ...], ...] = field(default=())
+
+    @property
+    def passed(self) -> bool:
+        """True if every check passes."""
+        return all(c.passed for c in self.checks)
+
+    @property
+    def failed(self) -> tuple[Check, ...]:
+        """The failing checks."""
+        return tuple(c for c in self.checks if not c.passed)
+
+    def __getitem__(self, name: str) -> Check:
+        for c in self.checks:
+            if c.name == name:
+                return c
+        raise VerificationError(
+            f"no check '{name}'; valid: {', '.join(c.name for c in self.checks)}"
+        )
+
+    def table(self) -> str:
+        """Plain-text table: check | max error | tolerance | pass."""
+        rows = [("check", "max error", "tolerance", "pass")]
+        for c in self.checks:
+            tol = "-" if c.tolerance is None else f"{c.kind.value} {c.tolerance:.3g}"
+            status = "info" if c.kind is CheckKind.INFO else ("PASS" if c.passed else "FAIL")
+            rows.append(
+                (
+                    c.name,
+                    f"{c.value:.3e} {c.unit}".rstrip(),
+                    f"{tol} {c.unit}".rstrip() if c.tolerance is not None else tol,
+                    status,
+                )
+            )
+        widths = [max(len(r[k]) for r in rows) for k in range(4)]
+        lines = [
+            f"{self.robot}: {self.samples} random states, seed {self.seed}, split {self.split.name}"
+        ]
+        for k, r in enumerate(rows):
+            lines.append("  ".join(x.ljust(w) for x, w in zip(r, widths, strict=True)).rstrip())
+            if k == 0:
+                lines.append("  ".join("-" * w for w in widths))
+        verdict = (
+            "all checks pass"
+            if self.passed
+            else ("FAILED: " + ", ".join(c.name for c in self.failed))
+        )
+        lines.append(verdict)
+        return "\n".join(lines)
+
+    def to_dict(self) -> dict:
+        """JSON-ready report."""
+        return {
+            "robot": self.robot,
+            "samples": self.samples,
+            "seed": self.seed,
+            "split": self.split.value,
+            "passed": self.passed,
+            "checks": [c.to_dict() for c in self.checks],
+            "assumption2_d": [list(r) for r in self.d],
+        }
+
+    def write_json(self, path: str | Path) -> None:
+        """Write :meth:`to_dict` to ``path``."""
+        Path(path).write_text(json.dumps(self.to_dict(), indent=2) + "\n")
+
+
+@dataclass(frozen=True)
+class VerifyOptions:
+    """Parameters of :func:`verify_plant`.
+
+    Attributes:
+        samples: number of random states B.
+        seed: seed of ``numpy.random.default_rng``.
+        split: the local split to verify.
+        rtol: relative tolerance of the identity checks.
+        qd_max: velocities are uniform in [-qd_max, qd_max] [rad/s].
+        qdd_max: accelerations are uniform in [-qdd_max, qdd_max] [rad/s^2].
+        mujoco_tol: absolute tolerance of the MuJoCo comparison [kg.m^2], [N.m].
+        against: second engines to compare with.
+    """
+
+    samples: int = 64
+    seed: int = 0
+    split: LocalSplit = LocalSplit.AVERAGE
+    rtol: float = 1e-9
+    qd_max: float = 2.0
+    qdd_max: float = 5.0
+    mujoco_tol: float = 1e-9
+    against: tuple[Backend, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.samples < 2:
+            raise VerificationError(f"samples must be >= 2, got {self.samples}")
+        if not (self.rtol > 0 and self.qd_max >= 0 and self.qdd_max >= 0 and self.mujoco_tol > 0):
+            raise VerificationError("rtol and mujoco_tol must be > 0, qd_max, qdd_max >= 0")
+        if not isinstance(self.split, LocalSplit):
+            raise VerificationError(f"split must be a LocalSplit, got {self.split!r}")
+        for b in self.against:
+            if not isinstance(b, Backend):
+                raise VerificationError(
+                    f"unknown backend {b!r}; valid: {', '.join(x.value for x in Backend)}"
+                )
+
+
+def sample_states(plant: Plant, options: VerifyOptions) -> tuple[np.ndarray, ...]:
+    """Random (q, qd, qdd), each (B, n): q uniform within the joint limits clipped to
+    [-pi, pi] (prismatic: to [-0.5, 0.5] m), qd, qdd uniform in their boxes."""
+    rng = np.random.default_rng(options.seed)
+    span = np.array([np.pi if k is JointKind.REVOLUTE else 0.5 for k in joint_kinds(plant)])
+    lo = np.clip(np.nan_to_num(plant.lower_limits, nan=-np.inf), -span, span)
+    hi = np.clip(np.nan_to_num(plant.upper_limits, nan=np.inf), -span, span)
+    hi = np.where(hi > lo, hi, lo + 2 * span)
+    b, n = options.samples, plant.n
+    q = rng.uniform(lo, hi, (b, n))
+    qd = rng.uniform(-options.qd_max, options.qd_max, (b, n))
+    qdd = rng.uniform(-options.qdd_max, options.qdd_max, (b, n))
+    return q, qd, qdd
+
+
+def _tol(options: VerifyOptions, ref: np.ndarray) -> float:
+    return options.rtol * (1.0 + float(np.max(np.abs(ref))))
+
+
+def _worst(err: np.ndarray, names: list[str]) -> str:
+    b, j = np.unravel_index(int(np.argmax(err)), err.shape)
+    return f"joint {names[j]}, sample {b}"
+
+
+def verify_plant(
+    plant: Plant,
+    options: VerifyOptions | None = None,
+    *,
+    urdf: str | None = None,
+    name: str | None = None,
+) -> VerificationReport:
+    """Run all checks of the module table on ``plant``.
+
+    Args:
+        plant: the plant (any :class:`Plant`, including subclasses).
+        options: sampling and tolerances; default :class:`VerifyOptions()`.
+        urdf: URDF text of the plant, needed for ``Backend.MUJOCO``.
+        name: label of the report (default ``plant.name``).
+
+    Returns:
+        the :class:`VerificationReport`; it does not raise on failing checks.
+    """
+    opt = options or VerifyOptions()
+    names = plant.joint_names
+    dec = Decomposition.from_plant(plant, opt.split)
+    fine = Decomposition.from_plant(
+        plant, opt.split, quadrature=QuadratureSpec(other_points=4, own_points=7)
+    )
+    q, qd, qdd = sample_states(plant, opt)
+    b = q.shape[0]
+    tau = plant.inverse_dynamics_batch(q, qd, qdd)
+    checks = []
+
+    loc = dec.local.torque(q, qd, qdd)
+    err = np.abs(loc - fine.local.torque(q, qd, qdd))
+    checks.append(
+        Check(
+            "quadrature",
+            float(err.max()),
+            _tol(opt, loc),
+            CheckKind.UPPER_BOUND,
+            "N.m",
+            _worst(err, names),
+        )
+    )
+
+    z = np.stack([dec.interconnection_eq3(q[k], qd[k], qdd[k]) for k in range(b)])
+    err = np.abs(loc + z - tau)
+    checks.append(
+        Check(
+            "eq2_eq3_split",
+            float(err.max()),
+            _tol(opt, tau),
+            CheckKind.UPPER_BOUND,
+            "N.m",
+            _worst(err, names),
+        )
+    )
+
+    u = np.stack([plant.mass_matrix(q[k]) @ qdd[k] for k in range(b)])
+    u = u + plant.inverse_dynamics_batch(q, np.zeros_like(q), np.zeros_like(q))
+    acc = plant.forward_dynamics_batch(q, qd, u)
+    h = np.stack([dec.h_eq3(q[k], qd[k], acc[k]) for k in range(b)])
+    err = np.abs(dec.f(q, qd) + dec.g(q) * u + h - acc)
+    checks.append(
+        Check(
+            "eq5_state_space",
+            float(err.max()),
+            _tol(opt, acc),
+            CheckKind.UPPER_BOUND,
+            "rad/s^2",
+            _worst(err, names),
+        )
+    )
+
+    m_loc = dec.local.mass_local(q)
+    err = np.abs(dec.local.coriolis_factor(q) - 0.5 * dec.local.mass_local_derivative(q))
+    checks.append(
+        Check(
+            "local_christoffel",
+            float(err.max()),
+            _tol(opt, m_loc),
+            CheckKind.UPPER_BOUND,
+            "kg.m^2",
+            _worst(err, names),
+        )
+    )
+
+    mins = [s.mass.minimum_on_grid() for s in dec.subsystems]
+    j = int(np.argmin(mins))
+    checks.append(
+        Check(
+            "local_inertia_positive",
+            float(mins[j]),
+            0.0,
+            CheckKind.LOWER_BOUND,
+            "kg.m^2",
+            f"joint {names[j]}",
+        )
+    )
+
+    z_rnea = dec.interconnection(q, qd, qdd)
+    ratio = np.abs(z_rnea).max(axis=0) / np.maximum(np.abs(tau).max(axis=0), 1e-300)
+    j = int(np.argmax(ratio))
+    checks.append(
+        Check(
+            "interconnection_ratio", float(ratio[j]), None, CheckKind.INFO, "", f"joint {names[j]}"
+        )
+    )
+
+    bound = estimate_interconnection_bound(dec.h(q, qd, qdd), qd, joint_names=tuple(names))
+    i, j = bound.argmax
+    checks.append(
+        Check(
+            "assumption2_strength",
+            bound.strength,
+            None,
+            CheckKind.INFO,
+            "rad/s^2",
+            f"d[{names[i]}, {names[j]}], s_j := qd_j",
+        )
+    )
+
+    if Backend.MUJOCO in opt.against:
+        if urdf is None:
+            raise VerificationError("the MuJoCo comparison needs the URDF text of the plant")
+        m_err, bias_err = compare_with_mujoco(plant, urdf, q, qd)
+        checks.append(
+            Check("mujoco_mass_matrix", m_err, opt.mujoco_tol, CheckKind.UPPER_BOUND, "kg.m^2")
+        )
+        checks.append(Check("mujoco_bias", bias_err, opt.mujoco_tol, CheckKind.UPPER_BOUND, "N.m"))
+
+    return VerificationReport(
+        robot=name or plant.name,
+        checks=tuple(checks),
+        samples=b,
+        seed=opt.seed,
+        split=opt.split,
+        d=tuple(tuple(float(x) for x in row) for row in bound.d),
+    )
+
+
+def mujoco_urdf(urdf: str) -> str:
+    """URDF text prepared for MuJoCo: visuals and collisions removed (no meshes needed) and
+    ``<mujoco><compiler discardvisual="true" balanceinertia="false"/></mujoco>`` added."""
+    from lxml import etree
+
+    from modarm.xml_safe import parse_xml
+
+    root = parse_xml(urdf.encode(), source="<urdf>")
+    for tag in ("visual", "collision"):
+        for el in list(root.iter(tag)):
+            el.getparent().remove(el)
+    for el in list(root.findall("mujoco")):
+        root.remove(el)
+    mj = etree.SubElement(root, "mujoco")
+    etree.SubElement(mj, "compiler", discardvisual="true", balanceinertia="false")
+    return etree.tostring(root, encoding="unicode")
+
+
+def compare_with_mujoco(
+    plant: Plant, urdf: str, q: np.ndarray, qd: np.ndarray
+) -> tuple[float, float]:
+    """max |M - M_mujoco| and max |C qd + G - qfrc_bias| over the states (B, n).
+
+    Raises:
+        ModarmError: mujoco is not installed.
+        VerificationError: MuJoCo rejects the URDF or lacks one of the plant's joints.
+    """
+    try:
+        import mujoco
+    except ImportError as err:
+        raise ModarmError(
+            "the MuJoCo comparison needs the 'mujoco' package: pip install mujoco"
+        ) from err
+    try:
+        model = mujoco.MjModel.from_xml_string(mujoco_urdf(urdf))
+    except ValueError as err:
+        raise VerificationError(f"MuJoCo cannot load the URDF of '{plant.name}': {err}") from err
+    qadr, vadr = [], []
+    valid = [model.joint(k).name for k in range(model.njnt)]
+    for jname in plant.joint_names:
+        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, jname)
+        if jid < 0:
+            raise VerificationError(
+                f"MuJoCo model has no joint '{jname}'; its joints: {', '.join(valid)}"
+            )
+        qadr.append(int(model.jnt_qposadr[jid]))
+        vadr.append(int(model.jnt_dofadr[jid]))
+    if model.nv != plant.n:
+        raise VerificationError(f"MuJoCo model has nv = {model.nv}, the plant n = {plant.n}")
+    model.opt.gravity[:] = plant.gravity
+    model.dof_armature[vadr] = np.asarray(plant.model.armature, dtype=float)
+    data = mujoco.MjData(model)
+    dense = np.zeros((model.nv, model.nv))
+    m_err = bias_err = 0.0
+    for k in range(q.shape[0]):
+        data.qpos[qadr] = q[k]
+        data.qvel[vadr] = qd[k]
+        mujoco.mj_forward(model, data)
+        _full_inertia(mujoco, model, data, dense)
+        m_mj = dense[np.ix_(vadr, vadr)]
+        bias = data.qfrc_bias[vadr]
+        m_err = max(m_err, float(np.abs(plant.mass_matrix(q[k]) - m_mj).max()))
+        bias_err = max(bias_err, float(np.abs(plant.nonlinear_effects(q[k], qd[k]) - bias).max()))
+    return m_err, bias_err
+
+
+def _full_inertia(mujoco, model, data, dense: np.ndarray) -> None:
+    """Dense M into ``dense``; ``mj_fullM(m, d, dst)`` in MuJoCo >= 3.3, (m, dst, qM) before."""
+    try:
+        mujoco.mj_fullM(model, data, dense)
+    except TypeError:
+        mujoco.mj_fullM(model, dense, data.qM)
