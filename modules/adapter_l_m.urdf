@@ -4,9 +4,9 @@
   <module kind="adapter" description="Reducer from a 120 mm to an 80 mm flange"/>
   <link name="body">
     <inertial>
-      <origin xyz="0.0 0.0 0.02" rpy="0 0 0"/>
+      <origin xyz="0 0 0.02" rpy="0 0 0"/>
       <mass value="0.3"/>
-      <inertia ixx="0.0003775" ixy="0.0" ixz="0.0" iyy="0.0003775" iyz="0.0" izz="0.000675"/>
+      <inertia ixx="0.0003775" ixy="0" ixz="0" iyy="0.0003775" iyz="0" izz="0.000675"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.02" rpy="0 0 0"/>

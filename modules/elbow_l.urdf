@@ -4,9 +4,9 @@
   <module kind="link" description="L-shaped elbow link, 2 x 0.15 m, 120 mm flanges"/>
   <link name="body">
     <inertial>
-      <origin xyz="0.0375 0.0 0.1125" rpy="0 0 0"/>
+      <origin xyz="0.0375 0 0.1125" rpy="0 0 0"/>
       <mass value="1.4"/>
-      <inertia ixx="0.00609735" ixy="0.0" ixz="-0.00196875" iyy="0.0084399" iyz="0.0" izz="0.00609735"/>
+      <inertia ixx="0.00609735" ixy="0" ixz="-0.00196875" iyy="0.0084399" iyz="0" izz="0.00609735"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.075" rpy="0 0 0"/>

@@ -4,9 +4,9 @@
   <module kind="link" description="L-shaped elbow link, 2 x 0.12 m, 80 mm flanges"/>
   <link name="body">
     <inertial>
-      <origin xyz="0.03 0.0 0.09" rpy="0 0 0"/>
+      <origin xyz="0.03 0 0.09" rpy="0 0 0"/>
       <mass value="0.7"/>
-      <inertia ixx="0.0016758" ixy="0.0" ixz="-0.00063" iyy="0.0025172" iyz="0.0" izz="0.0016758"/>
+      <inertia ixx="0.0016758" ixy="0" ixz="-0.00063" iyy="0.0025172" iyz="0" izz="0.0016758"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.06" rpy="0 0 0"/>

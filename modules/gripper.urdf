@@ -4,9 +4,9 @@
   <module kind="tool" description="Parallel gripper end effector (80 mm flange)"/>
   <link name="body">
     <inertial>
-      <origin xyz="0.0 0.0 0.05" rpy="0 0 0"/>
+      <origin xyz="0 0 0.05" rpy="0 0 0"/>
       <mass value="0.8"/>
-      <inertia ixx="0.001626666667" ixy="0.0" ixz="0.0" iyy="0.001093333333" iyz="0.0" izz="0.001386666667"/>
+      <inertia ixx="0.00162666666666667" ixy="0" ixz="0" iyy="0.00109333333333333" iyz="0" izz="0.00138666666666667"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.05" rpy="0 0 0"/>

@@ -4,9 +4,9 @@
   <module kind="joint" description="Heavy revolute actuator (120 mm flange) for shoulders of 6/7-DOF arms"/>
   <link name="housing">
     <inertial>
-      <origin xyz="0.0 0.0 0.0585" rpy="0 0 0"/>
+      <origin xyz="0 0 0.0585" rpy="0 0 0"/>
       <mass value="2.6"/>
-      <inertia ixx="0.00670085" ixy="0.0" ixz="0.0" iyy="0.00670085" iyz="0.0" izz="0.0074698"/>
+      <inertia ixx="0.00670085" ixy="0" ixz="0" iyy="0.00670085" iyz="0" izz="0.0074698"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.0585" rpy="0 0 0"/>
@@ -20,9 +20,9 @@
   </link>
   <link name="output">
     <inertial>
-      <origin xyz="0.0 0.0 -0.0065" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.0065" rpy="0 0 0"/>
       <mass value="0.5"/>
-      <inertia ixx="0.000345041667" ixy="0.0" ixz="0.0" iyy="0.000345041667" iyz="0.0" izz="0.000676"/>
+      <inertia ixx="0.000345041666666667" ixy="0" ixz="0" iyy="0.000345041666666667" iyz="0" izz="0.000676"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.0065" rpy="0 0 0"/>
@@ -39,8 +39,8 @@
     <child link="output"/>
     <origin xyz="0 0 0.13" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.9" upper="2.9" effort="250.0" velocity="3.0"/>
-    <dynamics damping="0.2" friction="0.0"/>
+    <limit lower="-2.9" upper="2.9" effort="250" velocity="3"/>
+    <dynamics damping="0.2" friction="0"/>
   </joint>
   <actuator joint="joint" rotor_inertia="0.12"/>
   <connector name="input" link="housing" type="flange" size="L" gender="female" role="input" twists="0 90 180 270">

@@ -4,9 +4,9 @@
   <module kind="joint" description="Medium revolute actuator (80 mm flange), harmonic drive"/>
   <link name="housing">
     <inertial>
-      <origin xyz="0.0 0.0 0.045" rpy="0 0 0"/>
+      <origin xyz="0 0 0.045" rpy="0 0 0"/>
       <mass value="1.1"/>
-      <inertia ixx="0.00149985" ixy="0.0" ixz="0.0" iyy="0.00149985" iyz="0.0" izz="0.0015147"/>
+      <inertia ixx="0.00149985" ixy="0" ixz="0" iyy="0.00149985" iyz="0" izz="0.0015147"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.045" rpy="0 0 0"/>
@@ -20,9 +20,9 @@
   </link>
   <link name="output">
     <inertial>
-      <origin xyz="0.0 0.0 -0.005" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.005" rpy="0 0 0"/>
       <mass value="0.25"/>
-      <inertia ixx="8.3083333e-05" ixy="0.0" ixz="0.0" iyy="8.3083333e-05" iyz="0.0" izz="0.000162"/>
+      <inertia ixx="8.30833333333333e-05" ixy="0" ixz="0" iyy="8.30833333333333e-05" iyz="0" izz="0.000162"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.005" rpy="0 0 0"/>
@@ -39,8 +39,8 @@
     <child link="output"/>
     <origin xyz="0 0 0.1" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.9" upper="2.9" effort="60.0" velocity="4.0"/>
-    <dynamics damping="0.05" friction="0.0"/>
+    <limit lower="-2.9" upper="2.9" effort="60" velocity="4"/>
+    <dynamics damping="0.05" friction="0"/>
   </joint>
   <actuator joint="joint" rotor_inertia="0.02"/>
   <connector name="input" link="housing" type="flange" size="M" gender="female" role="input" twists="0 90 180 270">

@@ -4,9 +4,9 @@
   <module kind="link" description="Straight link, 0.4 m, 120 mm flanges"/>
   <link name="body">
     <inertial>
-      <origin xyz="0.0 0.0 0.2" rpy="0 0 0"/>
-      <mass value="2.0"/>
-      <inertia ixx="0.029618666667" ixy="0.0" ixz="0.0" iyy="0.029618666667" iyz="0.0" izz="0.005904"/>
+      <origin xyz="0 0 0.2" rpy="0 0 0"/>
+      <mass value="2"/>
+      <inertia ixx="0.0296186666666667" ixy="0" ixz="0" iyy="0.0296186666666667" iyz="0" izz="0.005904"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.2" rpy="0 0 0"/>

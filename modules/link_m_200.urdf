@@ -4,9 +4,9 @@
   <module kind="link" description="Straight link, 0.2 m, 80 mm flanges"/>
   <link name="body">
     <inertial>
-      <origin xyz="0.0 0.0 0.1" rpy="0 0 0"/>
+      <origin xyz="0 0 0.1" rpy="0 0 0"/>
       <mass value="0.6"/>
-      <inertia ixx="0.0023936" ixy="0.0" ixz="0.0" iyy="0.0023936" iyz="0.0" izz="0.0007872"/>
+      <inertia ixx="0.0023936" ixy="0" ixz="0" iyy="0.0023936" iyz="0" izz="0.0007872"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.1" rpy="0 0 0"/>

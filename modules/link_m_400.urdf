@@ -4,9 +4,9 @@
   <module kind="link" description="Straight link, 0.4 m, 80 mm flanges"/>
   <link name="body">
     <inertial>
-      <origin xyz="0.0 0.0 0.2" rpy="0 0 0"/>
-      <mass value="1.0"/>
-      <inertia ixx="0.013989333333" ixy="0.0" ixz="0.0" iyy="0.013989333333" iyz="0.0" izz="0.001312"/>
+      <origin xyz="0 0 0.2" rpy="0 0 0"/>
+      <mass value="1"/>
+      <inertia ixx="0.0139893333333333" ixy="0" ixz="0" iyy="0.0139893333333333" iyz="0" izz="0.001312"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.2" rpy="0 0 0"/>

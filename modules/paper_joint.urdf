@@ -29,8 +29,8 @@
     <child link="output"/>
     <origin xyz="0 0 0.1" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265359" upper="3.14159265359" effort="500.0" velocity="20.0"/>
-    <dynamics damping="0.0" friction="0.0"/>
+    <limit lower="-3.14159265358979" upper="3.14159265358979" effort="500" velocity="20"/>
+    <dynamics damping="0" friction="0"/>
   </joint>
   <connector name="input" link="housing" type="paper" size="P" gender="female" role="input" twists="0 90 180 270">
     <origin xyz="0 0 0" rpy="3.141592653589793 0 0"/>

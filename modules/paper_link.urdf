@@ -4,9 +4,9 @@
   <module kind="link" description="Link of the paper (section IV): 4 kg, 0.3 m"/>
   <link name="body">
     <inertial>
-      <origin xyz="0.0 0.0 0.15" rpy="0 0 0"/>
-      <mass value="4.0"/>
-      <inertia ixx="0.033333333333" ixy="0.0" ixz="0.0" iyy="0.033333333333" iyz="0.0" izz="0.006666666667"/>
+      <origin xyz="0 0 0.15" rpy="0 0 0"/>
+      <mass value="4"/>
+      <inertia ixx="0.0333333333333333" ixy="0" ixz="0" iyy="0.0333333333333333" iyz="0" izz="0.00666666666666667"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.15" rpy="0 0 0"/>
@@ -22,12 +22,12 @@
     <origin xyz="0 0 0" rpy="3.141592653589793 0 0"/>
   </connector>
   <connector name="proximal_side" link="body" type="paper" size="P" gender="female" role="input" twists="0 90 180 270">
-    <origin xyz="-0.0 0 0.0" rpy="0 -1.5707963267948966 0"/>
+    <origin xyz="0 0 0" rpy="0 -1.5707963267948966 0"/>
   </connector>
   <connector name="distal_axial" link="body" type="paper" size="P" gender="male" role="output" twists="0 90 180 270">
     <origin xyz="0 0 0.3" rpy="0 0 0"/>
   </connector>
   <connector name="distal_side" link="body" type="paper" size="P" gender="male" role="output" twists="0 90 180 270">
-    <origin xyz="0.0 0 0.3" rpy="0 1.5707963267948966 0"/>
+    <origin xyz="0 0 0.3" rpy="0 1.5707963267948966 0"/>
   </connector>
 </robot>

@@ -56,7 +56,7 @@ def composite(
 
 
 def f(x: float) -> str:
-    return repr(round(float(x), 12))
+    return f"{float(x) + 0.0:.15g}"
 
 
 def inertial(m: float, com, inertia: np.ndarray) -> str:
