@@ -26,7 +26,7 @@ import umsgpack
 from meshcat.servers.zmqserver import VIEWER_ROOT
 
 from modarm.errors import ResultsFormatError, ViewerError
-from modarm.viewer.replay import Trajectory, draw_replay
+from modarm.viewer.replay import Trajectory, draw_replay, reference_of
 from modarm.viewer.scene import SceneOptions, draw_robot, frame_camera, set_background
 from modarm.viewer.server import clear_scene
 
@@ -114,8 +114,8 @@ def as_trajectory(results) -> Trajectory | None:
     """Coerce ``results`` to a :class:`Trajectory`.
 
     Accepts ``None`` (no motion), a :class:`Trajectory`, a path to a results
-    ``.npz``, a mapping with ``t``, ``q`` (and ``q_ref``) or an object with
-    those attributes (e.g. a simulation result).
+    ``.npz``, a mapping with ``t``, ``q`` (and ``q_ref`` or ``y``) or an object
+    with those attributes (e.g. :class:`modarm.results.SimulationResult`).
 
     Raises:
         ResultsFormatError: ``results`` has no ``t`` / ``q``.
@@ -135,9 +135,9 @@ def as_trajectory(results) -> Trajectory | None:
     if t is None or q is None:
         raise ResultsFormatError(
             f"cannot replay a {type(results).__name__}: it needs 't' (T,) and 'q' (T, n) "
-            "(and optionally 'q_ref' (T, n))"
+            "(and optionally the reference 'q_ref' or 'y' (T, n))"
         )
-    return Trajectory(np.asarray(t), np.asarray(q), get("q_ref"))
+    return Trajectory(np.asarray(t), np.asarray(q), reference_of(get))
 
 
 def build_scene(
@@ -156,16 +156,23 @@ def build_scene(
     set_background(vis)
     trajectory = as_trajectory(results)
     if trajectory is None:
-        scene = draw_robot(vis, robot, options=options)
-        points = np.stack(
-            [p.transform[:3, 3] for p in scene.placements(pin.neutral(robot.model)).values()], 1
-        )
+        scenes = [(draw_robot(vis, robot, options=options), pin.neutral(robot.model)[None, :])]
+        paths = []
     else:
         replay = draw_replay(vis, robot, trajectory, fps=fps, options=options)
-        points = np.concatenate(
-            [replay.actual_path] + ([] if replay.desired_path is None else [replay.desired_path]), 1
-        )
-    frame_camera(vis, points)
+        stride = max(1, len(replay.frames.t) // 20)
+        scenes = [(replay.robot, replay.frames.q[::stride])]
+        paths = [replay.actual_path]
+        if replay.ghost is not None:
+            scenes.append((replay.ghost, replay.frames.q_ref[::stride]))
+            paths.append(replay.desired_path)
+    points = [
+        placement.transform[:3, 3:]
+        for scene, configurations in scenes
+        for q in configurations
+        for placement in scene.placements(q).values()
+    ]
+    frame_camera(vis, np.concatenate(points + paths, axis=1))
 
 
 def export_html(

@@ -29,8 +29,19 @@ from modarm.viewer.server import ROOT
 ACTUAL_PATH_COLOR = 0x111111
 #: Colour of the end effector's desired path (0xRRGGBB).
 DESIRED_PATH_COLOR = 0xE6AB02
-#: Field names read from a results ``.npz``.
-TIME_FIELD, Q_FIELD, Q_REF_FIELD = "t", "q", "q_ref"
+#: Field names read from a results ``.npz`` (:mod:`modarm.results`).
+TIME_FIELD, Q_FIELD = "t", "q"
+#: Names the reference motion may have, first match wins (``y`` in :mod:`modarm.results`).
+Q_REF_FIELDS = ("q_ref", "y")
+
+
+def reference_of(get) -> object | None:
+    """The first of :data:`Q_REF_FIELDS` that ``get(name)`` returns (not ``None``)."""
+    for name in Q_REF_FIELDS:
+        value = get(name)
+        if value is not None:
+            return value
+    return None
 
 
 @dataclass(frozen=True)
@@ -80,7 +91,8 @@ class Trajectory:
 
     @classmethod
     def from_npz(cls, path: str | Path) -> Trajectory:
-        """Read ``t`` (T,), ``q`` (T, n) and, if present, ``q_ref`` (T, n) from a results file.
+        """Read ``t`` (T,), ``q`` (T, n) and, if present, the reference ``q_ref`` or
+        ``y`` (T, n) from a results file (:meth:`modarm.results.SimulationResult.save`).
 
         Raises:
             ResultsFormatError: the file is missing, unreadable or lacks ``t`` / ``q``.
@@ -101,7 +113,7 @@ class Trajectory:
                 source=str(path),
             )
         try:
-            return cls(fields[TIME_FIELD], fields[Q_FIELD], fields.get(Q_REF_FIELD))
+            return cls(fields[TIME_FIELD], fields[Q_FIELD], reference_of(fields.get))
         except ResultsFormatError as err:
             raise ResultsFormatError(str(err), source=str(path)) from err
 

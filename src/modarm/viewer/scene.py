@@ -327,14 +327,26 @@ def _axis_line(axis: np.ndarray, length: float) -> mg.LineSegments:
     )
 
 
-def frame_camera(vis: meshcat.Visualizer, points: np.ndarray, margin: float = 0.1) -> np.ndarray:
-    """Point the default camera at the world origin from far enough to see ``points``.
+#: Viewing directions :func:`frame_camera` chooses from (world frame, from target to camera).
+CAMERA_DIRECTIONS = (
+    (1.0, -1.0, 0.7),
+    (1.0, 1.0, 0.7),
+    (-1.0, -1.0, 0.7),
+    (-1.0, 1.0, 0.7),
+    (1.0, -0.3, 0.5),
+    (-0.3, -1.0, 0.5),
+)
 
-    meshcat 0.3.2's orbit controls always target the origin, so the camera is
-    placed along the fixed direction ``(0.5, -1, 0.6)`` at distance
-    ``d = 1.7 (R + margin)`` [m], with ``R`` the largest ``|p|`` over ``points``;
-    meshcat's 75 deg vertical field of view then contains the sphere of radius
-    ``R + margin`` about the origin (``d > (R + margin) / sin(37.5 deg)``).
+
+def frame_camera(vis: meshcat.Visualizer, points: np.ndarray, margin: float = 0.15) -> np.ndarray:
+    """Place the default camera so that ``points`` are in view, seen broadside.
+
+    meshcat 0.3.2's orbit controls always target the world origin. Of the
+    :data:`CAMERA_DIRECTIONS` ``u`` (unit), the camera takes the one along which
+    the points spread least, ``argmin_u sum_k (u . p_k)^2`` (so a planar arm is
+    seen face on, not edge on), at distance ``d = 1.7 (R + margin)`` [m] from the
+    origin, ``R = max_k |p_k|``: meshcat's 75 deg vertical field of view then
+    holds the sphere of radius ``R + margin`` (``d > (R + margin) / sin(37.5 deg)``).
 
     Args:
         vis: the visualizer.
@@ -346,8 +358,11 @@ def frame_camera(vis: meshcat.Visualizer, points: np.ndarray, margin: float = 0.
     """
     points = np.asarray(points, dtype=float).reshape(3, -1)
     radius = float(np.max(np.linalg.norm(points, axis=0), initial=0.0)) + margin
-    direction = np.array([0.5, -1.0, 0.6])
-    position = 1.7 * radius * direction / np.linalg.norm(direction)
+    units = np.array(CAMERA_DIRECTIONS)
+    units /= np.linalg.norm(units, axis=1, keepdims=True)
+    spread = ((units @ points) ** 2).sum(axis=1)
+    direction = units[int(np.argmin(spread + 1e-9 * np.arange(len(units))))]
+    position = 1.7 * radius * direction
     # The camera node is rotated: meshcat (three.js, y up) coordinates are (x, z, -y).
     three = [float(position[0]), float(position[2]), float(-position[1])]
     vis["/Cameras/default/rotated/<object>"].set_property("position", three)
