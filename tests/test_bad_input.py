@@ -64,7 +64,8 @@ def test_unknown_module_lists_valid(tmp_path):
     ("body", "words"),
     [
         (
-            "  - {name: l1, module: paper_link, mate: {to: j1.output, connector: proximal_axial}}\n",
+            "  - {name: l1, module: paper_link, "
+            "mate: {to: j1.output, connector: proximal_axial}}\n",
             ["type 'paper' != 'flange'"],
         ),
         (
