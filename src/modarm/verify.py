@@ -402,7 +402,8 @@ def verify_plant(
 
 def mujoco_urdf(urdf: str) -> str:
     """URDF text prepared for MuJoCo: visuals and collisions removed (no meshes needed) and
-    ``<mujoco><compiler discardvisual="true" balanceinertia="false"/></mujoco>`` added."""
+    ``<mujoco><compiler discardvisual="true" balanceinertia="false" inertiafromgeom="false"/>
+    </mujoco>`` added (massless links stay massless)."""
     from lxml import etree
 
     from modarm.xml_safe import parse_xml
@@ -414,7 +415,9 @@ def mujoco_urdf(urdf: str) -> str:
     for el in list(root.findall("mujoco")):
         root.remove(el)
     mj = etree.SubElement(root, "mujoco")
-    etree.SubElement(mj, "compiler", discardvisual="true", balanceinertia="false")
+    etree.SubElement(
+        mj, "compiler", discardvisual="true", balanceinertia="false", inertiafromgeom="false"
+    )
     return etree.tostring(root, encoding="unicode")
 
 
