@@ -1,0 +1,155 @@
+"""B closed-loop runs of one assembly in lockstep (different initial states, gains or references).
+
+Per RK4 stage: one numba kernel over all runs and joints (stage state, controller
+(14), adaptive laws (27)-(29), see :func:`modarm.fast.kernels.batch_stage`), then one
+``pinocchio.abaInParallel`` call on a persistent ``ModelPool`` writing into a
+preallocated Fortran-ordered (n, B) buffer. The run-major C arrays (B, n) of the
+kernels are exactly the transposes of those Fortran buffers, so no copy is made.
+Same arithmetic as :mod:`modarm.fast.loop`, so run b of a batch reproduces the
+single run with the same data.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from modarm.errors import DimensionError, SimulationDivergedError
+from modarm.fast import kernels as K
+from modarm.fast.layout import Packed
+from modarm.fast.loop import CHUNK
+
+BatchRefGrid = Callable[[np.ndarray], np.ndarray]
+"""Vectorised reference: times (G,) [s] -> (G, 3n) shared, or (B, G, 3n) one per run."""
+
+
+@dataclass(frozen=True, eq=False)
+class BatchResult:
+    """Output of a batched run.
+
+    Attributes:
+        t: saved times, shape (S,) [s].
+        x: saved states [q, qd, z], shape (B, S, 2n + nz).
+        u: controller torque (14), shape (B, S, n) [N.m].
+        steps: RK4 steps taken.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    steps: int
+
+
+class BatchLoop:
+    """Preallocated buffers for B runs of one model; :meth:`run` integrates them.
+
+    Args:
+        model: Pinocchio model (nq == nv == n).
+        packed: controller layout shared by all runs.
+        batch: number of runs B.
+        num_threads: threads of ``abaInParallel`` and of the numba kernels.
+    """
+
+    def __init__(self, model: pin.Model, packed: Packed, batch: int, *,
+                 num_threads: int = 1) -> None:  # fmt: skip
+        if batch < 1:
+            raise DimensionError("batch", ">= 1", (batch,))
+        self.model = model
+        self.packed = packed
+        self.batch = batch
+        self.num_threads = max(1, int(num_threads))
+        n, ns = packed.n, packed.ns
+        self.pool = pin.ModelPool(model, max(self.num_threads, 1))
+        self.X = np.zeros((batch, ns))
+        self.Y = np.zeros((batch, ns))
+        self.K = np.zeros((4, batch, ns))
+        self.Q = np.zeros((batch, n))
+        self.V = np.zeros((batch, n))
+        self.T = np.zeros((batch, n))
+        self.U = np.zeros((batch, n))
+        self.A = np.zeros((batch, n))
+        self.SC = np.zeros((batch, max(packed.scratch, 1)))
+        # Fortran (n, B) views for abaInParallel: the transposes of the C (B, n) buffers
+        self.Qf, self.Vf, self.Tf, self.Af = self.Q.T, self.V.T, self.T.T, self.A.T
+
+    def plant(self) -> None:
+        """A = ABA(Q, V, T) for all runs, in place."""
+        pin.abaInParallel(self.num_threads, self.pool, self.Qf, self.Vf, self.Tf, self.Af)
+
+    def run(self, x0: np.ndarray, reference: BatchRefGrid, step: float, n_steps: int, *,
+            fpar: np.ndarray | None = None, t0: float = 0.0, save_every: int = 1) -> BatchResult:  # fmt: skip
+        """Integrate all B runs for ``n_steps`` RK4 steps of ``step`` [s].
+
+        Args:
+            x0: initial states, shape (B, 2n + nz).
+            reference: see :data:`BatchRefGrid`.
+            fpar: per-run float parameters, shape (B, NF) (default: the packed ones, shared).
+            save_every: keep every k-th step.
+
+        Raises:
+            SimulationDivergedError: a state or torque became non-finite (names the run).
+        """
+        import numba
+
+        p = self.packed
+        n, ns, nb = p.n, p.ns, self.batch
+        x0 = np.asarray(x0, dtype=float)
+        if x0.shape != (nb, ns):
+            raise DimensionError("x0", (nb, ns), x0.shape)
+        fp = p.fpar[None, :] if fpar is None else np.ascontiguousarray(fpar, dtype=float)
+        if fp.ndim != 2 or fp.shape[1] != p.fpar.size or fp.shape[0] not in (1, nb):
+            raise DimensionError("fpar", f"(1 or {nb}, {p.fpar.size})", fp.shape)
+        fp = np.ascontiguousarray(fp)
+        numba.set_num_threads(min(self.num_threads, numba.config.NUMBA_NUM_THREADS))
+        self.X[:] = x0
+        h = float(step)
+        n_save = n_steps // save_every + 1
+        xs = np.zeros((nb, n_save, ns))
+        us = np.zeros((nb, n_save, n))
+        st = K.batch_stage
+        args = (self.X, self.Y, self.K)
+        bufs = (p.ipar, self.SC, self.Q, self.V, self.T, self.U)
+        chunk = save_every * max(1, CHUNK // save_every)
+        done = 0
+        started = False
+        while done < n_steps:
+            m = min(chunk, n_steps - done)
+            grid = t0 + (2 * done + np.arange(2 * m + 1)) * (0.5 * h)
+            ref = np.asarray(reference(grid), dtype=float)
+            if ref.ndim == 2:
+                ref = ref[None]
+            ref = np.ascontiguousarray(ref)
+            if ref.shape[1:] != (2 * m + 1, 3 * n) or ref.shape[0] not in (1, nb):
+                raise DimensionError("reference(t)", f"(1 or {nb}, {2 * m + 1}, {3 * n})",
+                                     ref.shape)  # fmt: skip
+            if not started:
+                st(-1, h, 0, self.A, *args, ref, fp, *bufs)
+                xs[:, 0] = self.X
+                us[:, 0] = self.U
+                started = True
+            for kk in range(m):
+                self.plant()
+                st(0, h, 2 * kk + 1, self.A, *args, ref, fp, *bufs)
+                self.plant()
+                st(1, h, 2 * kk + 1, self.A, *args, ref, fp, *bufs)
+                self.plant()
+                st(2, h, 2 * kk + 2, self.A, *args, ref, fp, *bufs)
+                self.plant()
+                st(3, h, 2 * kk + 2, self.A, *args, ref, fp, *bufs)
+                k = done + kk + 1
+                if k % save_every == 0:
+                    xs[:, k // save_every] = self.X
+                    us[:, k // save_every] = self.U
+            b, e = K.batch_first_bad(self.X, self.T)
+            if b >= 0:
+                raise SimulationDivergedError(
+                    f"run {b}: non-finite value (state entry {e})",
+                    time=t0 + (done + m) * h, joint=f"run {b}",
+                    quantity="tau" if e >= ns else "x",
+                )  # fmt: skip
+            done += m
+        t = t0 + np.arange(n_save) * (save_every * h)
+        return BatchResult(t=t, x=xs, u=us, steps=n_steps)
