@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import abc
 import enum
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -90,20 +91,41 @@ class SumOfSines(Trajectory):
         for name, v in (("amplitudes", a), ("omegas", w), ("phases", ph), ("offsets", off)):
             v.setflags(write=False)
             object.__setattr__(self, name, v)
+        terms = tuple(
+            (float(off[j]), tuple(zip(a[j].tolist(), w[j].tolist(), ph[j].tolist(), strict=True)))
+            for j in range(a.shape[0])
+        )
+        object.__setattr__(self, "_terms", terms)
 
     @property
     def n(self) -> int:
         return int(self.amplitudes.shape[0])
 
     def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        arg = self.omegas * t + self.phases
+        # scalar math: a few terms per joint, faster than numpy on tiny arrays
+        y, yd, ydd = [], [], []
+        sin, cos = math.sin, math.cos
+        for off, terms in self._terms:
+            a0 = off
+            a1 = a2 = 0.0
+            for a, w, ph in terms:
+                arg = w * t + ph
+                sv = a * sin(arg)
+                a0 += sv
+                a1 += a * w * cos(arg)
+                a2 -= sv * w * w
+            y.append(a0)
+            yd.append(a1)
+            ydd.append(a2)
+        return np.array(y), np.array(yd), np.array(ydd)
+
+    def sample(self, t: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Vectorised (Y, YD, YDD) at times t (N,), each shape (N, n)."""
+        tt = np.asarray(t, dtype=float).reshape(-1, 1, 1)
+        arg = self.omegas * tt + self.phases
         s = self.amplitudes * np.sin(arg)
         c = self.amplitudes * self.omegas * np.cos(arg)
-        return (
-            self.offsets + s.sum(axis=1),
-            c.sum(axis=1),
-            -(s * self.omegas**2).sum(axis=1),
-        )
+        return self.offsets + s.sum(axis=2), c.sum(axis=2), -(s * self.omegas**2).sum(axis=2)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Guaranteed (lower, upper) envelope of y over all t, shape (n,) each."""

@@ -87,6 +87,9 @@ class JointController:
         object.__setattr__(self, "slice_f", slice(0, lf))
         object.__setattr__(self, "slice_g", slice(lf, lf + lg))
         object.__setattr__(self, "slice_p", slice(lf + lg, lf + lg + lp))
+        object.__setattr__(self, "_sets_q", bf.sets[0])
+        object.__setattr__(self, "_sets_qd", bf.sets[1])
+        object.__setattr__(self, "_sets_s", bp.sets[0])
         object.__setattr__(self, "_p12", self.params.s_gains[0])
         object.__setattr__(self, "_p22", self.params.s_gains[1])
 
@@ -124,9 +127,19 @@ class JointController:
         e1 = meas.qd - ref.yd
         s = self._p12 * e0 + self._p22 * e1
         abs_s = abs(s)
-        xi_f = self.basis_f.xi_list(meas.q, meas.qd)
-        xi_g = self.basis_g.xi_list(meas.q)
-        xi_p = self.basis_p.xi_list(abs_s)
+        # the q grades are shared by xi_f and xi_g (same sets); fall back to the
+        # log-domain evaluation of xi_list if a Gaussian product underflows
+        mu_q = self._sets_q.grades_list(meas.q)
+        bf, bg, bp = self.basis_f, self.basis_g, self.basis_p
+        xi_f = bf.xi_from_grades(mu_q, self._sets_qd.grades_list(meas.qd))
+        if xi_f is None:
+            xi_f = bf.xi_list(meas.q, meas.qd)
+        xi_g = bg.xi_from_grades(mu_q)
+        if xi_g is None:
+            xi_g = bg.xi_list(meas.q)
+        xi_p = bp.xi_from_grades(self._sets_s.grades_list(abs_s))
+        if xi_p is None:
+            xi_p = bp.xi_list(abs_s)
         zl = z.tolist()
         th_f = zl[self.slice_f]
         th_g = zl[self.slice_g]

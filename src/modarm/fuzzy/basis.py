@@ -107,6 +107,19 @@ class FuzzyBasis:
             return [x + y for x in a for y in b]
         return [x * y for x in a for y in b]
 
+    def xi_from_grades(self, *grades: list[float]) -> list[float] | None:
+        """xi from precomputed membership grades (one list per input, ``grades_list``).
+
+        Returns None when the products underflow (Gaussian) so that the caller
+        can fall back to :meth:`xi_list`, which handles that case.
+        """
+        w = self._combine(list(grades), False)
+        total = sum(w)
+        if total > 1e-300:
+            inv = 1.0 / total
+            return [v * inv for v in w]
+        return None if self._gauss else [0.0] * len(w)
+
     def xi_list(self, *x: float) -> list[float]:
         """Normalised fuzzy basis vector xi(x) as a Python list of L floats.
 

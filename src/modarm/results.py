@@ -1,0 +1,165 @@
+"""Simulation results: arrays, the JSON record, .npz + .json files, and metrics.
+
+A run is saved as two files with the same stem: ``run.npz`` (the arrays) and
+``run.json`` (the record: assembly name, file and sha256, controller with all its
+parameters, simulation settings, package versions, seed, metrics).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from modarm.errors import ResultsFormatError
+
+ARRAYS = ("t", "q", "qd", "tau", "t_z", "z", "y", "yd", "ydd")
+CHECK_TIMES = (1.0, 2.0, 5.0, 10.0, 20.0)
+"""Times [s] at which |e| is reported (section IV table)."""
+WINDOW = (5.0, 20.0)
+"""Window [s] of the max / RMS error metrics."""
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of modarm and of the numerical packages the run used."""
+    import importlib.metadata as md
+
+    out = {}
+    for pkg in ("modarm", "pin", "numpy", "scipy"):
+        try:
+            out[pkg] = md.version(pkg)
+        except md.PackageNotFoundError:
+            out[pkg] = "unknown"
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """One closed-loop run.
+
+    Attributes:
+        t: times (N,) [s]. q, qd: joint states (N, n) [rad, rad/s]. tau: torque (N, n) [N.m].
+        t_z, z: controller state record (Nz,), (Nz, m).
+        y, yd, ydd: the reference at ``t``, (N, n).
+        record: JSON-serialisable metadata (see the module docstring).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    tau: np.ndarray
+    t_z: np.ndarray
+    z: np.ndarray
+    y: np.ndarray
+    yd: np.ndarray
+    ydd: np.ndarray
+    record: dict = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        return int(self.q.shape[1])
+
+    @property
+    def e(self) -> np.ndarray:
+        """Tracking error e_i0 = q_i - y_ir, shape (N, n) [rad]."""
+        return self.q - self.y
+
+    @property
+    def ed(self) -> np.ndarray:
+        """Velocity error, shape (N, n) [rad/s]."""
+        return self.qd - self.yd
+
+    def metrics(
+        self, window: tuple[float, float] = WINDOW, check_times: tuple[float, ...] = CHECK_TIMES
+    ) -> dict:
+        """Section IV table for this run.
+
+        Returns:
+            dict with, per joint: ``max_abs_e`` and ``rms_e`` over the window [rad],
+            ``abs_e_at`` {t: |e(t)|} at the recorded sample nearest each check time
+            inside the run, ``peak_tau`` max |tau| over the whole run [N.m].
+        """
+        return error_metrics(self.t, self.e, self.tau, window, check_times)
+
+    # --- files ------------------------------------------------------------------------------
+
+    def save(self, path: str | Path) -> tuple[Path, Path]:
+        """Write ``<stem>.npz`` and ``<stem>.json`` atomically; returns both paths."""
+        base = Path(path)
+        base = base.with_suffix("") if base.suffix in (".npz", ".json") else base
+        base.parent.mkdir(parents=True, exist_ok=True)
+        npz, js = base.with_suffix(".npz"), base.with_suffix(".json")
+        arrays = {k: getattr(self, k) for k in ARRAYS}
+        _atomic(npz, lambda f: np.savez_compressed(f, **arrays), binary=True)
+        text = json.dumps(self.record, indent=2, sort_keys=True, default=_jsonable)
+        _atomic(js, lambda f: f.write(text), binary=False)
+        return npz, js
+
+    @classmethod
+    def load(cls, path: str | Path) -> SimulationResult:
+        """Read a run written by :meth:`save` (give either file or the stem)."""
+        base = Path(path)
+        base = base.with_suffix("") if base.suffix in (".npz", ".json") else base
+        npz, js = base.with_suffix(".npz"), base.with_suffix(".json")
+        try:
+            with np.load(npz) as data:
+                arrays = {k: data[k] for k in ARRAYS}
+            record = json.loads(js.read_text()) if js.exists() else {}
+        except (OSError, KeyError, ValueError) as err:
+            raise ResultsFormatError(
+                f"cannot read results: {err}; expected arrays {', '.join(ARRAYS)}",
+                source=str(npz),
+            ) from err
+        return cls(**arrays, record=record)
+
+
+def _jsonable(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, Path):
+        return str(o)
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def _atomic(path: Path, write, *, binary: bool) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb" if binary else "w") as f:
+            write(f)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def error_metrics(
+    t: np.ndarray,
+    e: np.ndarray,
+    tau: np.ndarray,
+    window: tuple[float, float] = WINDOW,
+    check_times: tuple[float, ...] = CHECK_TIMES,
+) -> dict:
+    """max |e| and RMS e over ``window``, |e| at ``check_times``, peak |tau| (per joint)."""
+    t = np.asarray(t)
+    sel = (t >= window[0] - 1e-12) & (t <= window[1] + 1e-12)
+    out: dict = {"window": list(window)}
+    if np.any(sel):
+        out["max_abs_e"] = np.abs(e[sel]).max(axis=0).tolist()
+        out["rms_e"] = np.sqrt(np.mean(e[sel] ** 2, axis=0)).tolist()
+    else:
+        out["max_abs_e"] = out["rms_e"] = None
+    at = {}
+    for tc in check_times:
+        if tc <= t[-1] + 1e-12:
+            k = int(np.argmin(np.abs(t - tc)))
+            at[f"{tc:g}"] = np.abs(e[k]).tolist()
+    out["abs_e_at"] = at
+    out["peak_tau"] = np.abs(tau).max(axis=0).tolist()
+    return out

@@ -1,0 +1,136 @@
+"""Simulation settings: integrator step, control mode, backend, divergence bounds."""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+from modarm.errors import SimulationError
+
+DEFAULT_STEP = 1e-4
+"""Default RK4 step h [s] (10 kHz).
+
+The closed loop is stiff: u_ia = -s_i / r_i with r_i = 0.005 gives the error
+dynamics a fast eigenvalue of about 135 x lambda_max(M^-1) / g_hat (~5,000 1/s
+on paper_a), and classic RK4 is stable only for h lambda < 2.8, so h = 1 ms
+diverges while h = 0.1 ms is stable with margin. Halving it to 50 us changes
+max |e| over [5, 20] s by less than 10 % (the step study in the tests).
+"""
+
+
+class ControlMode(enum.Enum):
+    """How the controller is coupled to the integrator.
+
+    * ``CONTINUOUS``: the torque and the adaptive rates are recomputed at every
+      RK4 stage; z is integrated with the plant by the same RK4 step.
+    * ``SAMPLED``: sampled-data controller. At t_k = k T_s (T_s = ``control_period``,
+      an integer multiple of the step) the controller is evaluated once; the torque
+      is held (zero-order hold) while the plant is integrated by RK4 steps of h
+      over [t_k, t_k + T_s), and z is updated by explicit Euler,
+      z_{k+1} = z_k + T_s zdot_k (the discrete adaptive law a digital controller runs).
+    """
+
+    CONTINUOUS = "continuous"
+    SAMPLED = "sampled"
+
+
+class Backend(enum.Enum):
+    """Integrator implementation.
+
+    ``REFERENCE`` is the plain-Python loop of :mod:`modarm.sim.reference`; ``FAST`` is
+    an accelerated loop registered with :func:`modarm.sim.backend.register_fast_backend`
+    that must reproduce REFERENCE to 1e-9 rad at the same step.
+    """
+
+    REFERENCE = "reference"
+    FAST = "fast"
+
+
+@dataclass(frozen=True)
+class SimulationConfig:
+    """Settings of one closed-loop run.
+
+    Args:
+        duration: simulated time T [s].
+        step: RK4 step h [s].
+        mode: continuous-time or sampled-data controller.
+        control_period: T_s [s] for SAMPLED (an integer multiple of ``step``).
+        record_every: keep q, qd, tau every this many steps (1 = every step).
+        state_record_every: keep the controller state z every this many steps.
+        max_error: divergence bound on |q_i - y_ir| [rad] (inf = off).
+        max_velocity: divergence bound on |qd_i| [rad/s].
+        check_every: bounds are checked every this many steps (non-finite values
+            are caught at every step).
+        backend: integrator implementation.
+        progress: show a tqdm bar (only once a run has taken > 1 s); None = when
+            stderr is a terminal.
+        seed: recorded in the results (the reference loop itself is deterministic).
+    """
+
+    duration: float = 20.0
+    step: float = DEFAULT_STEP
+    mode: ControlMode = ControlMode.CONTINUOUS
+    control_period: float | None = None
+    record_every: int = 1
+    state_record_every: int = 10
+    max_error: float = 2.0 * math.pi
+    max_velocity: float = 1.0e3
+    check_every: int = 10
+    backend: Backend = Backend.REFERENCE
+    progress: bool | None = None
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not (self.duration > 0.0 and self.step > 0.0) or self.step > self.duration:
+            raise SimulationError(
+                f"need duration > 0 and 0 < step <= duration, got duration = {self.duration} s, "
+                f"step = {self.step} s"
+            )
+        if not isinstance(self.mode, ControlMode) or not isinstance(self.backend, Backend):
+            raise SimulationError(
+                f"mode must be one of {', '.join(m.name for m in ControlMode)} and backend one "
+                f"of {', '.join(b.name for b in Backend)}"
+            )
+        for name in ("record_every", "state_record_every", "check_every"):
+            if int(getattr(self, name)) < 1:
+                raise SimulationError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.mode is ControlMode.SAMPLED:
+            if self.control_period is None or self.control_period < self.step:
+                raise SimulationError(
+                    f"SAMPLED mode needs control_period >= step = {self.step} s, "
+                    f"got {self.control_period}"
+                )
+            ratio = self.control_period / self.step
+            if abs(ratio - round(ratio)) > 1e-9 * ratio:
+                raise SimulationError(
+                    f"control_period {self.control_period} s is not an integer multiple of "
+                    f"step {self.step} s"
+                )
+
+    @property
+    def n_steps(self) -> int:
+        """Number of RK4 steps N = round(T / h)."""
+        return int(round(self.duration / self.step))
+
+    @property
+    def substeps(self) -> int:
+        """Plant steps per controller sample (1 in CONTINUOUS mode)."""
+        if self.mode is ControlMode.CONTINUOUS:
+            return 1
+        return int(round(self.control_period / self.step))
+
+    def to_dict(self) -> dict:
+        return {
+            "duration": self.duration,
+            "step": self.step,
+            "mode": self.mode.value,
+            "control_period": self.control_period,
+            "record_every": self.record_every,
+            "state_record_every": self.state_record_every,
+            "max_error": self.max_error,
+            "max_velocity": self.max_velocity,
+            "check_every": self.check_every,
+            "backend": self.backend.value,
+            "seed": self.seed,
+        }

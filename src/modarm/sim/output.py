@@ -1,0 +1,31 @@
+"""Raw arrays produced by an integrator backend."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True, eq=False)
+class LoopOutput:
+    """What a backend loop returns (before metadata is attached).
+
+    Attributes:
+        t: record times, shape (N,) [s] (every ``record_every`` steps, t[0] = 0).
+        q, qd: joint positions / velocities at ``t``, shape (N, n) [rad, rad/s].
+        tau: commanded torque at ``t``, shape (N, n) [N.m]: in CONTINUOUS mode the
+            first-stage torque tau(t_k, x_k) of the RK4 step starting at t_k (for the
+            last sample, tau at the final state); in SAMPLED mode the held torque.
+        t_z: record times of the controller state, shape (Nz,) [s].
+        z: controller state at ``t_z``, shape (Nz, m).
+        steps: RK4 steps taken.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    tau: np.ndarray
+    t_z: np.ndarray
+    z: np.ndarray
+    steps: int

@@ -1,0 +1,109 @@
+"""``simulate``: run one closed loop and return a :class:`~modarm.results.SimulationResult`."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from modarm.control.base import Controller
+from modarm.errors import DimensionError, SimulationDivergedError, SimulationError
+from modarm.plant import Plant
+from modarm.results import SimulationResult, package_versions
+from modarm.sim.backend import fast_backend
+from modarm.sim.config import Backend, SimulationConfig
+from modarm.sim.output import LoopOutput
+from modarm.sim.reference import run_reference_loop
+
+
+def _result(out: LoopOutput, controller: Controller, record: dict) -> SimulationResult:
+    y, yd, ydd = controller.reference.sample(out.t)
+    return SimulationResult(out.t, out.q, out.qd, out.tau, out.t_z, out.z, y, yd, ydd, record)
+
+
+def simulate(
+    plant: Plant,
+    controller: Controller,
+    q0: object,
+    qd0: object | None = None,
+    config: SimulationConfig | None = None,
+    *,
+    z0: object | None = None,
+    robot: object | None = None,
+    extra: dict | None = None,
+) -> SimulationResult:
+    """Simulate ``controller`` on ``plant`` from q(0) = q0, qd(0) = qd0, z(0) = z0.
+
+    Args:
+        plant: the plant of eq. (1) (with the assembly's joint friction).
+        controller: any :class:`~modarm.control.base.Controller`.
+        q0: initial positions, shape (n,) [rad]. qd0: initial velocities (default 0).
+        config: integrator settings (default: 20 s, RK4 at h = 1e-4 s, reference backend).
+        z0: initial controller state (default ``controller.initial_state()``).
+        robot: optional :class:`modarm.robot.Robot`, for the record (name, file, sha256).
+        extra: more JSON-serialisable entries for the record.
+
+    Returns:
+        The run, with ``record`` holding the assembly (name, file, sha256), the
+        controller and all its parameters, the settings, package versions, seed,
+        wall time and the metrics.
+
+    Raises:
+        SimulationDivergedError: the loop diverged (``err.partial`` holds the run
+            so far as a SimulationResult).
+        SimulationError: bad settings or an unavailable backend.
+    """
+    cfg = config if config is not None else SimulationConfig()
+    n = plant.n
+    if controller.n != n:
+        raise DimensionError("controller joints", (n,), (controller.n,))
+    q0 = np.asarray(q0, dtype=float).reshape(-1)
+    qd0 = np.zeros(n) if qd0 is None else np.asarray(qd0, dtype=float).reshape(-1)
+    z0 = controller.initial_state() if z0 is None else np.asarray(z0, dtype=float).reshape(-1)
+    for name, v, size in (("q0", q0, n), ("qd0", qd0, n), ("z0", z0, controller.state_size)):
+        if v.shape != (size,):
+            raise DimensionError(name, (size,), v.shape)
+    x0 = np.concatenate((q0, qd0, z0))
+    if cfg.backend is Backend.REFERENCE:
+        loop = run_reference_loop
+    elif cfg.backend is Backend.FAST:
+        loop = fast_backend()
+    else:  # pragma: no cover - enum exhaustiveness
+        raise SimulationError(f"unknown backend {cfg.backend!r}")
+    record = {
+        "plant": plant.name,
+        "joint_names": plant.joint_names,
+        "controller": controller.to_dict(),
+        "simulation": cfg.to_dict(),
+        "q0": q0.tolist(),
+        "qd0": qd0.tolist(),
+        "seed": cfg.seed,
+        "versions": package_versions(),
+    }
+    if robot is not None:
+        src = getattr(robot, "source", None)
+        record["assembly"] = {
+            "name": getattr(robot, "name", None),
+            "file": str(src) if src is not None else None,
+            "sha256": getattr(robot, "source_sha256", None),
+        }
+    if extra:
+        record.update(extra)
+    start = time.perf_counter()
+    try:
+        out = loop(plant, controller, x0, cfg)
+    except SimulationDivergedError as err:
+        part = getattr(err, "partial", None)
+        if isinstance(part, LoopOutput) and part.t.size:
+            record["diverged"] = {"time": err.time, "joint": err.joint, "quantity": err.quantity}
+            err.partial = _result(part, controller, record)
+        raise
+    except NotImplementedError as err:
+        raise SimulationError(
+            f"backend {cfg.backend.name} cannot run controller '{controller.name}': {err}; "
+            "valid alternative: Backend.REFERENCE"
+        ) from err
+    record["wall_time_s"] = time.perf_counter() - start
+    result = _result(out, controller, record)
+    record["metrics"] = result.metrics()
+    return result
