@@ -19,8 +19,9 @@ import numpy as np
 import pytest
 from browser_util import CHROMIUM, CHROMIUM_ARGS, REPO, VIEWPORT
 
-from modarm.paths import ASSEMBLIES_DIR, example_robot_data_dir
-from modarm.robot import load_robot, robot_from_urdf
+from modarm.example_robots import load_example_robot
+from modarm.paths import ASSEMBLIES_DIR
+from modarm.robot import load_robot
 from modarm.viewer.replay import Trajectory
 from modarm.viewer.server import MeshcatServer
 
@@ -34,9 +35,7 @@ def paper_b():
 @pytest.fixture(scope="session")
 def ur5():
     """UR5 from example-robot-data (Collada visual meshes)."""
-    robots = example_robot_data_dir()
-    urdf = robots / "ur_description" / "urdf" / "ur5_robot.urdf"
-    return robot_from_urdf(urdf, mesh_dirs=[str(robots.parent)], name="ur5")
+    return load_example_robot("ur5")
 
 
 def synthetic_motion(duration: float = 2.0, samples: int = 201) -> Trajectory:

@@ -268,10 +268,14 @@ def draw_robot(
         rgba = color if color is not None else colors.get(owner.get(link, ""))
         if rgba is not None:
             go.meshColor = np.asarray(rgba, dtype=float)
-            go.overrideMaterial = True  # also repaints Collada meshes
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            viz.loadViewerGeometryObject(go, pin.GeometryType.VISUAL, rgba)
+            if rgba is not None and go.meshPath.lower().endswith(".dae"):
+                _draw_painted_collada(
+                    vis[viz.getViewerNodeName(go, pin.GeometryType.VISUAL)], go.meshPath, rgba
+                )
+            else:
+                viz.loadViewerGeometryObject(go, pin.GeometryType.VISUAL, rgba)
         if caught:
             raise ViewerError(
                 f"geometry '{go.name}' (link '{link}') could not be drawn: {caught[0].message}"
@@ -305,6 +309,25 @@ def draw_robot(
     )
     scene.display(pin.neutral(model))
     return scene
+
+
+def _draw_painted_collada(node: meshcat.Visualizer, mesh_path: str, rgba: RGBA) -> None:
+    """A Collada mesh in one colour.
+
+    Pinocchio 3's ``MeshcatVisualizer`` sends Collada files as meshcat
+    ``_meshfile_object`` entries, whose material the viewer ignores (the file's own
+    materials are used); a ``_meshfile_geometry`` in a ``Mesh`` takes ours.
+    """
+    material = mg.MeshPhongMaterial(color=_hex_color(rgba))
+    if float(rgba[3]) < 1.0:
+        material.transparent = True
+        material.opacity = float(rgba[3])
+    node.set_object(mg.Mesh(mg.DaeMeshGeometry.from_file(mesh_path), material))
+
+
+def _hex_color(rgba: RGBA) -> int:
+    """0xRRGGBB, truncating each channel the way Pinocchio's visualizer does."""
+    return int(rgba[0] * 255) * 256**2 + int(rgba[1] * 255) * 256 + int(rgba[2] * 255)
 
 
 def set_background(vis: meshcat.Visualizer) -> None:
