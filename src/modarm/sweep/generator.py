@@ -90,6 +90,7 @@ class _Chains:
         self.names = [m for m, _ in inventory.modules]
         self.dof = {m: library.modules[m].dof for m in self.names}
         self.max_step_dof = max(1, max(self.dof.values()))
+        self._built: dict[tuple[Step, ...], GeneratedAssembly | None] = {}
         twists = inventory.twists_deg
         # base mounts: module -> [Step]
         self.base: dict[str, list[Step]] = {}
@@ -163,14 +164,20 @@ class _Chains:
         from modarm.assembly import dump_assembly
         from modarm.robot import build_robot
 
+        key = tuple(chain)
+        if key in self._built:
+            return self._built[key]
         spec = self.spec(chain)
         try:
             robot = build_robot(spec, library=self.lib)
         except AssemblyError:
+            self._built[key] = None
             return None
-        return GeneratedAssembly(
-            spec=spec, spec_yaml=dump_assembly(spec), dof=robot.plant.n, steps=tuple(chain)
+        built = GeneratedAssembly(
+            spec=spec, spec_yaml=dump_assembly(spec), dof=robot.plant.n, steps=key
         )
+        self._built[key] = built
+        return built
 
     def can_reach(self, chain: list[Step], dof: int, counts: dict[str, int], lo: int) -> bool:
         """Cheap bound: enough DOF left on the shelf and enough room for modules."""

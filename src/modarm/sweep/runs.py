@@ -43,17 +43,18 @@ class RunParams:
         duration: simulated time [s].
         dt: integration / control step [s].
         settle_time: errors are measured on ``t >= settle_time`` [s].
-        amplitude: largest reference amplitude about the joint-range centre [rad].
-        limit_fraction: the reference never leaves this fraction of each half range (0, 1].
+        amplitude: largest reference amplitude A_j [rad] of
+            :func:`modarm.trajectories.default_reference`.
+        margin: fraction of each joint range the reference keeps free at each end [0, 0.5).
         diverge_threshold: a run whose error exceeds this is "diverged" [rad].
     """
 
     controller: ControllerKind = ControllerKind.PAPER
     duration: float = 10.0
-    dt: float = 1e-3
+    dt: float = 1e-4
     settle_time: float = 3.0
-    amplitude: float = 0.5
-    limit_fraction: float = 0.8
+    amplitude: float = 0.3
+    margin: float = 0.1
     diverge_threshold: float = 3.0
 
     def __post_init__(self) -> None:
@@ -76,8 +77,8 @@ class RunParams:
             raise SweepConfigError(
                 f"settle_time = {self.settle_time} s must be in [0, duration = {self.duration}) s"
             )
-        if not (0.0 < self.limit_fraction <= 1.0):
-            raise SweepConfigError(f"limit_fraction must be in (0, 1], got {self.limit_fraction}")
+        if not (0.0 <= self.margin < 0.5):
+            raise SweepConfigError(f"margin must be in [0, 0.5), got {self.margin}")
 
     def to_json(self) -> str:
         """Canonical JSON (sorted keys, enum as its value): part of the run key."""

@@ -2,12 +2,23 @@
 
 Every work function takes a :class:`RunTask`, rebuilds the robot from its spec
 YAML through the normal interface checks (:func:`modarm.robot.build_robot`),
-builds the joint-limit-respecting reference of :mod:`modarm.sweep.reference`
-and simulates the closed loop from q(0) = q_ref(0), qd(0) = 0.
+tracks :func:`modarm.trajectories.default_reference` (a sum of sines that
+stays inside the joint limits, ``margin`` of each range kept free) and starts
+on the reference, q(0) = y_r(0), with qd(0) = 0.
 
-:func:`pd_work` is a self-contained independent-joint PD loop (semi-implicit
-Euler on the Pinocchio forward dynamics, eq. (1), plus joint friction): cheap,
-real, and independent of :mod:`modarm.control`; the engine tests use it.
+- :func:`control_work` (the sweep's default): the project's controllers and
+  simulator, :func:`modarm.sim.simulate` (RK4 at ``dt``). ``PAPER`` is the
+  unmodified decentralized adaptive fuzzy controller (eq. 14, 26-29) with the
+  paper's parameters (:class:`modarm.control.ControllerParams` defaults), the
+  same on every assembly; ``PD`` and ``COMPUTED_TORQUE`` are the baselines with
+  the "fair" gains (the fuzzy law's linear part, :attr:`GainSet.FAIR`).
+- :func:`pd_work`: a self-contained independent-joint PD loop (semi-implicit
+  Euler on the Pinocchio forward dynamics of eq. (1) plus joint friction):
+  cheap, real and independent of :mod:`modarm.control`; the engine tests use it.
+
+Metrics are taken on t >= ``settle_time``: max and RMS over joints and time of
+|q - y_r| [rad]; peak |u| over the whole run [N.m]; ``diverged`` when the loop
+left the bounds (|e| > ``diverge_threshold``, non-finite values) before the end.
 """
 
 from __future__ import annotations
@@ -19,13 +30,14 @@ import numpy as np
 
 from modarm.errors import SweepConfigError
 from modarm.plant import Plant
-from modarm.sweep.reference import SineReference, limited_sine_reference
-from modarm.sweep.runs import RunMetrics, RunParams, RunTask
+from modarm.sweep.runs import ControllerKind, RunMetrics, RunParams, RunTask
+
+METRIC_SAMPLE_PERIOD = 1e-3  # [s] state samples kept for the metrics
 
 
 @dataclass(frozen=True)
 class PDGains:
-    """Independent-joint PD gains u_i = kp e_i + kd ed_i, e = q_ref - q.
+    """Independent-joint PD gains u_i = kp e_i + kd ed_i, e = y_r - q.
 
     Attributes:
         kp: proportional gain [N.m/rad].
@@ -42,77 +54,139 @@ class PDGains:
             )
 
 
-def robot_plant(task: RunTask) -> Plant:
-    """The plant of the task's assembly, built through :func:`modarm.robot.build_robot`."""
+def task_robot(task: RunTask):
+    """The :class:`modarm.robot.Robot` of the task's assembly (all assembly checks run)."""
     from modarm.assembly import parse_assembly
     from modarm.robot import build_robot
 
-    robot = build_robot(parse_assembly(task.spec_yaml))
-    return robot.plant
+    return build_robot(parse_assembly(task.spec_yaml, source=f"<sweep {task.assembly}>"))
 
 
-def task_reference(plant: Plant, params: RunParams) -> SineReference:
-    """The limit-respecting reference for ``plant`` under ``params``."""
-    return limited_sine_reference(
-        plant.lower_limits,
-        plant.upper_limits,
-        amplitude=params.amplitude,
-        limit_fraction=params.limit_fraction,
+def task_reference(plant: Plant, params: RunParams):
+    """The joint-limit-respecting reference for ``plant`` under ``params``."""
+    from modarm.trajectories import default_reference
+
+    return default_reference(
+        plant.lower_limits, plant.upper_limits, amplitude=params.amplitude, margin=params.margin
+    )
+
+
+def error_metrics(
+    t: np.ndarray, e: np.ndarray, tau: np.ndarray, params: RunParams, diverged: bool
+) -> RunMetrics:
+    """RunMetrics from sampled times t (N,), errors e (N, n) [rad] and torques tau (N, n)."""
+    window = t >= params.settle_time
+    ew = np.abs(e[window])
+    finite_tau = tau[np.all(np.isfinite(tau), axis=1)] if tau.size else tau
+    return RunMetrics(
+        max_error=float(ew.max()) if ew.size else math.nan,
+        rms_error=float(np.sqrt(np.mean(ew**2))) if ew.size else math.nan,
+        peak_torque=float(np.abs(finite_tau).max()) if finite_tau.size else math.nan,
+        diverged=bool(diverged),
+        steps=int(t.size),
+        sim_time=float(t[-1]) if t.size else 0.0,
     )
 
 
 def simulate_pd(
-    plant: Plant, reference: SineReference, params: RunParams, gains: PDGains = PDGains()
+    plant: Plant, reference, params: RunParams, gains: PDGains = PDGains()
 ) -> RunMetrics:
     """Closed-loop PD run on ``plant`` (semi-implicit Euler, step ``params.dt``).
 
-    u = sat(kp (q_ref - q) + kd (qd_ref - qd)), saturated at the effort limits
-    when they are finite and positive; qdd = ABA(q, qd, u + friction(qd)).
+    u = sat(kp (y_r - q) + kd (yd_r - qd)), saturated at the effort limits when
+    they are finite and positive; qdd = ABA(q, qd, u + friction(qd)).
     """
     n = plant.n
     steps = int(round(params.duration / params.dt))
     limit = plant.effort_limits
     limit = np.where(np.isfinite(limit) & (limit > 0), limit, np.inf)
-    q, _, _ = reference.sample(0.0)
-    q = q.copy()
+    q = np.array(reference.evaluate(0.0)[0], dtype=float)
     qd = np.zeros(n)
-    sq_sum = 0.0
-    count = 0
-    max_err = 0.0
-    peak_u = 0.0
+    ts, es, us = [], [], []
     diverged = False
-    k = 0
     for k in range(steps):
         t = k * params.dt
-        q_ref, qd_ref, _ = reference.sample(t)
-        e = q_ref - q
-        u = np.clip(gains.kp * e + gains.kd * (qd_ref - qd), -limit, limit)
-        abs_e = float(np.max(np.abs(e)))
-        if not np.isfinite(abs_e) or abs_e > params.diverge_threshold:
+        y, yd, _ = reference.evaluate(t)
+        e = y - q
+        if not np.all(np.isfinite(e)) or np.max(np.abs(e)) > params.diverge_threshold:
             diverged = True
             break
-        if t >= params.settle_time:
-            max_err = max(max_err, abs_e)
-            sq_sum += float(e @ e)
-            count += n
-        peak_u = max(peak_u, float(np.max(np.abs(u))))
+        u = np.clip(gains.kp * e + gains.kd * (yd - qd), -limit, limit)
+        ts.append(t)
+        es.append(e)
+        us.append(u)
         qdd = plant.forward_dynamics(q, qd, u + plant.friction_torque(qd))
         qd = qd + params.dt * qdd
         q = q + params.dt * qd
-    else:
-        k = steps
-    rms = math.sqrt(sq_sum / count) if count else math.nan
-    return RunMetrics(
-        max_error=max_err if count else math.nan,
-        rms_error=rms,
-        peak_torque=peak_u,
-        diverged=diverged,
-        steps=k,
-        sim_time=k * params.dt,
+    return error_metrics(
+        np.array(ts), np.array(es).reshape(-1, n), np.array(us).reshape(-1, n), params, diverged
     )
 
 
 def pd_work(task: RunTask) -> RunMetrics:
     """Work function: the PD loop of :func:`simulate_pd` on the task's assembly."""
-    plant = robot_plant(task)
+    plant = task_robot(task).plant
     return simulate_pd(plant, task_reference(plant, task.params), task.params)
+
+
+def make_controller(kind: ControllerKind, reference, plant: Plant):
+    """The controller of ``kind``, with the parameters every assembly shares."""
+    from modarm.control import (
+        ComputedTorqueController,
+        DecentralizedController,
+        GainSet,
+        PDController,
+        baseline_gains,
+    )
+
+    if kind is ControllerKind.PAPER:
+        return DecentralizedController(reference)
+    kp, kd = baseline_gains(GainSet.FAIR)
+    if kind is ControllerKind.PD:
+        return PDController(reference, kp, kd, label="fair")
+    if kind is ControllerKind.COMPUTED_TORQUE:
+        return ComputedTorqueController(reference, plant, kp, kd, label="fair")
+    raise SweepConfigError(
+        f"unknown controller {kind!r}; valid: {', '.join(k.value for k in ControllerKind)}"
+    )
+
+
+def control_work(task: RunTask) -> RunMetrics:
+    """Work function: the project's controller of ``task.params.controller`` on the assembly.
+
+    A diverged run (:class:`SimulationDivergedError`) is a result, not a failure:
+    its metrics come from the partial run and ``diverged`` is True.
+    """
+    from modarm.errors import SimulationDivergedError
+    from modarm.sim import SimulationConfig, simulate
+
+    params = task.params
+    robot = task_robot(task)
+    plant = robot.plant
+    reference = task_reference(plant, params)
+    controller = make_controller(params.controller, reference, plant)
+    every = max(1, int(round(METRIC_SAMPLE_PERIOD / params.dt)))
+    config = SimulationConfig(
+        duration=params.duration,
+        step=params.dt,
+        record_every=every,
+        state_record_every=10 * every,
+        max_error=params.diverge_threshold,
+        progress=False,
+    )
+    try:
+        res = simulate(plant, controller, reference.evaluate(0.0)[0], config=config, robot=robot)
+        diverged = False
+    except SimulationDivergedError as err:
+        res = getattr(err, "partial", None)
+        if res is None:
+            return RunMetrics(
+                max_error=math.nan,
+                rms_error=math.nan,
+                peak_torque=math.nan,
+                diverged=True,
+                steps=0,
+                sim_time=float(err.time),
+            )
+        diverged = True
+    return error_metrics(res.t, res.e, res.tau, params, diverged)

@@ -1,0 +1,153 @@
+"""``modarm sweep``: the same controller on many generated assemblies, on Dask.
+
+Example (200 random assemblies, 2 to 7 DOF, paper controller and baselines)::
+
+    modarm sweep --inventory inventories/default.yaml --count 200 --seed 1 \
+        --db results/sweep.sqlite --baselines --report
+
+Everything that can be wrong with the input (inventory, DOF range, run
+parameters, scheduler address) is checked before any run is submitted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+NAME = "sweep"
+HELP = "run the controller on many generated assemblies (Dask) and store the results (SQLite)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--inventory", help="inventory YAML (e.g. inventories/default.yaml)")
+    parser.add_argument("--count", type=int, help="number of random assemblies")
+    parser.add_argument(
+        "--enumerate",
+        action="store_true",
+        help="every valid assembly of a small inventory instead of --count",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="generator seed (default 0)")
+    parser.add_argument(
+        "--db",
+        default="results/sweep.sqlite",
+        help="SQLite results file (default results/sweep.sqlite)",
+    )
+    parser.add_argument(
+        "--scheduler",
+        help="address of an existing Dask scheduler (default: a LocalCluster on this machine)",
+    )
+    parser.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
+    parser.add_argument(
+        "--duration", type=float, default=10.0, help="simulated time per run [s] (default 10)"
+    )
+    parser.add_argument(
+        "--dt", type=float, default=1e-4, help="integration step [s] (default 1e-4)"
+    )
+    parser.add_argument(
+        "--settle",
+        type=float,
+        default=None,
+        help="errors are measured after this time [s] (default duration / 2)",
+    )
+    parser.add_argument(
+        "--baselines", action="store_true", help="also run the PD and computed-torque baselines"
+    )
+    parser.add_argument(
+        "--retry-failed", action="store_true", help="re-run runs recorded as failed"
+    )
+    parser.add_argument(
+        "--report",
+        action="store_true",
+        help="print the summary table and write the error histogram",
+    )
+    parser.add_argument("--plot", help="histogram PNG (default: <db stem>_errors.png)")
+    parser.add_argument(
+        "--tolerance",
+        type=float,
+        default=0.05,
+        help="max error [rad] counted as converged in the report (default 0.05)",
+    )
+
+
+def _tasks(args: argparse.Namespace) -> list:
+    from modarm.errors import SweepConfigError
+    from modarm.sweep.generator import enumerate_assemblies, generate_assemblies
+    from modarm.sweep.inventory import load_inventory
+    from modarm.sweep.runs import ControllerKind, RunParams, RunTask
+
+    if not args.inventory:
+        raise SweepConfigError("--inventory is required to run a sweep")
+    if args.enumerate == (args.count is not None):
+        raise SweepConfigError("give exactly one of --count N and --enumerate")
+    settle = args.settle if args.settle is not None else 0.5 * args.duration
+    kinds = [ControllerKind.PAPER]
+    if args.baselines:
+        kinds += [ControllerKind.PD, ControllerKind.COMPUTED_TORQUE]
+    params = [
+        RunParams(controller=k, duration=args.duration, dt=args.dt, settle_time=settle)
+        for k in kinds
+    ]
+    inventory = load_inventory(args.inventory)
+    if args.enumerate:
+        assemblies = list(enumerate_assemblies(inventory))
+    else:
+        assemblies = generate_assemblies(inventory, args.count, args.seed)
+    dofs = sorted({a.dof for a in assemblies})
+    print(
+        f"{len(assemblies)} assemblies ({dofs[0]} to {dofs[-1]} DOF) from inventory "
+        f"'{inventory.name}', {len(kinds)} controller(s): {len(assemblies) * len(kinds)} runs"
+    )
+    return [RunTask(a.name, a.dof, a.spec_yaml, p) for a in assemblies for p in params]
+
+
+def _report(db: Path, plot: str | None, tolerance: float) -> None:
+    from modarm.errors import SweepConfigError
+    from modarm.sweep.report import format_table, plot_error_histogram, summarize
+    from modarm.sweep.store import ResultStore
+
+    if not db.is_file():
+        raise SweepConfigError("results database not found; run a sweep first", source=str(db))
+    with ResultStore(db) as store:
+        rows = store.rows()
+    print(format_table(summarize(rows, tolerance=tolerance), tolerance=tolerance))
+    out = Path(plot) if plot else db.with_name(f"{db.stem}_errors.png")
+    print(f"wrote {plot_error_histogram(rows, out)}")
+
+
+def run(args: argparse.Namespace) -> int:
+    from modarm.sweep.engine import connect, run_sweep
+    from modarm.sweep.store import ResultStore
+    from modarm.sweep.work import control_work
+
+    db = Path(args.db)
+    if args.inventory is None and args.count is None and not args.enumerate and args.report:
+        _report(db, args.plot, args.tolerance)  # report only
+        return 0
+    tasks = _tasks(args)
+    with connect(args.scheduler, workers=args.workers) as client, ResultStore(db) as store:
+
+        def progress(task, result, recorded):
+            status = result.status.value
+            print(
+                f"[{recorded}] {task.assembly} {task.params.controller.value}: {status}"
+                f" ({result.wall_time:.1f} s)",
+                file=sys.stderr,
+                flush=True,
+            )
+
+        outcome = run_sweep(
+            tasks,
+            control_work,
+            store,
+            client,
+            retry_failed=args.retry_failed,
+            on_record=progress,
+        )
+    print(
+        f"{outcome.total} runs: {outcome.skipped} already in {db}, {outcome.recorded} recorded "
+        f"({outcome.done} done, {outcome.failed} failed)"
+    )
+    if args.report:
+        _report(db, args.plot, args.tolerance)
+    return 0
