@@ -107,3 +107,19 @@ def test_bad_basis_shape(paper_a):
     q, qd, u = _samples(3)
     with pytest.raises(DimensionError):
         fit_subsystem(paper_a.subsystems[0], lambda x: x[:5], _trig, q[:, 0], qd[:, 0], u[:, 0])
+
+
+def test_minimax_on_a_small_visited_region(paper_a):
+    """Samples in a corner of the basis' range (most of the 49 GRID rules barely fire): the
+    minimax LP still solves and is not worse than least squares in the sup norm."""
+    xi_f = FuzzyBasis((default_q_sets(), default_qd_sets()), RuleBase.GRID)
+    xi_g = FuzzyBasis((default_q_sets(),))
+    rng = np.random.default_rng(4)
+    q = rng.uniform(-0.3, 2.0, 4000)
+    qd = rng.uniform(-3.0, 1.0, 4000)
+    u = rng.uniform(-10, 10, 4000)
+    sub = paper_a.subsystems[0]
+    ls = fit_subsystem(sub, xi_f.xi_batch, xi_g.xi_batch, q, qd, u)
+    mm = fit_subsystem(sub, xi_f.xi_batch, xi_g.xi_batch, q, qd, u, method=FitMethod.MINIMAX)
+    assert mm.f_error_max <= ls.f_error_max * (1 + 1e-7) + 1e-9
+    assert mm.f_error_max < 1e-2  # 49 rules represent 29 sin q1 well on this region

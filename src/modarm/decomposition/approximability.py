@@ -61,9 +61,7 @@ def _basis_matrix(xi: BatchedBasis, x: np.ndarray, label: str) -> np.ndarray:
     return out
 
 
-def _fit(x: np.ndarray, y: np.ndarray, method: FitMethod, bound: float | None) -> np.ndarray:
-    if method is FitMethod.LEAST_SQUARES:
-        return np.linalg.lstsq(x, y, rcond=None)[0]
+def _minimax(x: np.ndarray, y: np.ndarray, bound: float | None) -> np.ndarray:
     t, n = x.shape
     c = np.zeros(n + 1)
     c[-1] = 1.0
@@ -71,10 +69,26 @@ def _fit(x: np.ndarray, y: np.ndarray, method: FitMethod, bound: float | None) -
     a_ub = np.vstack([np.hstack([x, -ones]), np.hstack([-x, -ones])])
     b_ub = np.concatenate([y, -y])
     box = (None, None) if bound is None else (-bound, bound)
-    res = linprog(c, A_ub=a_ub, b_ub=b_ub, bounds=[box] * n + [(0.0, None)], method="highs")
-    if res.status != 0:
-        raise DecompositionError(f"minimax fit of eq. (16)-(17) failed: {res.message}")
-    return res.x[:n]
+    res = None
+    for solver in ("highs", "highs-ipm"):  # dual simplex can stall on degenerate bases
+        res = linprog(c, A_ub=a_ub, b_ub=b_ub, bounds=[box] * n + [(0.0, None)], method=solver)
+        if res.status == 0:
+            return res.x[:n]
+    raise DecompositionError(f"minimax fit of eq. (16)-(17) failed: {res.message}")
+
+
+def _fit(x: np.ndarray, y: np.ndarray, method: FitMethod, bound: float | None) -> np.ndarray:
+    """theta; basis functions that never fire on the samples (max xi_l < 1e-12) get 0."""
+    active = np.abs(x).max(axis=0) > 1e-12
+    theta = np.zeros(x.shape[1])
+    if not np.any(active):
+        return theta
+    xa = x[:, active]
+    if method is FitMethod.LEAST_SQUARES:
+        theta[active] = np.linalg.lstsq(xa, y, rcond=None)[0]
+    else:
+        theta[active] = _minimax(xa, y, bound)
+    return theta
 
 
 @dataclass(frozen=True)
