@@ -37,6 +37,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--scheduler",
         help="address of an existing Dask scheduler (default: a LocalCluster on this machine)",
     )
+    parser.add_argument(
+        "--connect-timeout",
+        type=float,
+        default=5.0,
+        help="seconds to wait for --scheduler before giving up (default 5)",
+    )
     parser.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
     parser.add_argument(
         "--duration", type=float, default=10.0, help="simulated time per run [s] (default 10)"
@@ -125,7 +131,10 @@ def run(args: argparse.Namespace) -> int:
         _report(db, args.plot, args.tolerance)  # report only
         return 0
     tasks = _tasks(args)
-    with connect(args.scheduler, workers=args.workers) as client, ResultStore(db) as store:
+    with (
+        connect(args.scheduler, workers=args.workers, timeout=args.connect_timeout) as client,
+        ResultStore(db) as store,
+    ):
 
         def progress(task, result, recorded):
             status = result.status.value

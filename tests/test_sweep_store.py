@@ -1,0 +1,157 @@
+"""The SQLite results store, run keys, and the summary report."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import sqlite3
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from modarm.errors import SweepConfigError
+from modarm.sweep.report import format_table, plot_error_histogram, summarize
+from modarm.sweep.runs import (
+    ControllerKind,
+    RunMetrics,
+    RunParams,
+    RunResult,
+    RunStatus,
+    RunTask,
+    run_key,
+    utc_now,
+)
+from modarm.sweep.store import ResultStore
+
+SPEC = "name: a\nchain: []\n"  # spec text is opaque to the store
+
+
+def _task(name="a", dof=2):
+    return RunTask(name, dof, SPEC.replace("a", name), RunParams())
+
+
+def _done(task, max_error=0.01, diverged=False, wall=1.0):
+    m = RunMetrics(
+        max_error=max_error,
+        rms_error=max_error / 2,
+        peak_torque=5.0,
+        diverged=diverged,
+        steps=10,
+        sim_time=1.0,
+    )
+    return RunResult(task.key, RunStatus.DONE, m, None, wall, utc_now(), utc_now(), "h:1")
+
+
+def _failed(task, error="ValueError: boom"):
+    return RunResult(task.key, RunStatus.FAILED, None, error, 0.5, utc_now(), utc_now(), "h:2")
+
+
+def test_run_key_is_the_sha256_of_spec_and_canonical_params():
+    p = RunParams(controller=ControllerKind.PD, duration=2.0, settle_time=1.0)
+    expected = hashlib.sha256(SPEC.encode() + b"\0" + p.to_json().encode()).hexdigest()
+    assert run_key(SPEC, p) == expected == RunTask("a", 1, SPEC, p).key
+    assert json.loads(p.to_json())["controller"] == "pd"
+    assert RunParams.from_json(p.to_json()) == p
+    assert (
+        run_key(SPEC, RunParams(controller=ControllerKind.PD, duration=2.5, settle_time=1.0))
+        != expected
+    )
+    assert run_key(SPEC + " ", p) != expected
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"duration": 0.0}, "duration"),
+        ({"dt": math.nan}, "dt"),
+        ({"duration": 1.0, "dt": 2.0}, "smaller than duration"),
+        ({"duration": 1.0, "settle_time": 1.0}, "settle_time"),
+        ({"margin": 0.5}, "margin"),
+        ({"controller": "paper"}, "ControllerKind"),
+    ],
+)
+def test_bad_run_parameters(kwargs, match):
+    with pytest.raises(SweepConfigError, match=match):
+        RunParams(**kwargs)
+
+
+def test_done_rows_are_written_once_and_failed_rows_are_replaced(tmp_path):
+    a, b = _task("a"), _task("b", dof=3)
+    with ResultStore(tmp_path / "r.sqlite") as store:
+        assert store.record(a, _done(a, wall=1.0))
+        assert not store.record(a, _done(a, wall=2.0))  # a done row is never overwritten
+        assert not store.record(a, _failed(a))
+        assert store.record(b, _failed(b))
+        assert store.statuses() == {a.key: RunStatus.DONE, b.key: RunStatus.FAILED}
+        assert store.record(b, _done(b))  # retry after failure replaces the row
+        assert store.count() == 2 and store.count(RunStatus.DONE) == 2
+        rows = {r.key: r for r in store.rows()}
+        assert rows[a.key].wall_time == 1.0 and rows[b.key].error is None
+        with pytest.raises(SweepConfigError, match="does not belong"):
+            store.record(a, _done(b))
+    con = sqlite3.connect(tmp_path / "r.sqlite")
+    row = con.execute(
+        "select dof, controller, params_json, metrics_json from runs where key = ?", (b.key,)
+    ).fetchone()
+    assert row[0] == 3 and row[1] == "paper"
+    assert RunParams.from_json(row[2]) == b.params
+    assert json.loads(row[3])["max_error"] == 0.01
+    with pytest.raises(sqlite3.IntegrityError):  # status is an enum in the schema too
+        con.execute("update runs set status = 'running' where key = ?", (a.key,))
+    con.close()
+
+
+def test_store_is_wal_and_readable_from_another_process(tmp_path):
+    db = tmp_path / "r.sqlite"
+    with ResultStore(db) as store:
+        t = _task()
+        store.record(t, _done(t))
+        out = subprocess.run(
+            [
+                sys.executable,
+                "-c",
+                "import sqlite3,sys; c=sqlite3.connect(sys.argv[1]);"
+                "print(c.execute('pragma journal_mode').fetchone()[0],"
+                " c.execute('select status from runs').fetchone()[0])",
+                str(db),
+            ],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+    assert out.stdout.split() == ["wal", "done"]
+
+
+def test_a_file_that_is_not_sqlite_is_refused(tmp_path):
+    bad = tmp_path / "notes.sqlite"
+    bad.write_bytes(b"this is not a database" * 100)
+    with pytest.raises(SweepConfigError, match="not a usable SQLite"):
+        ResultStore(bad)
+    with pytest.raises(SweepConfigError, match="directory"):
+        ResultStore(tmp_path)
+
+
+def test_summary_statistics_by_dof_and_controller(tmp_path):
+    errs = [0.01, 0.02, 0.03, 0.04, 0.1]
+    tasks = [_task(f"d2_{i}") for i in range(7)] + [_task("d3", dof=3)]
+    with ResultStore(tmp_path / "r.sqlite") as store:
+        for t, e in zip(tasks, errs, strict=False):
+            store.record(t, _done(t, max_error=e))
+        store.record(tasks[5], _done(tasks[5], max_error=2.5, diverged=True))
+        store.record(tasks[6], _failed(tasks[6]))
+        store.record(tasks[7], _done(tasks[7], max_error=0.2))
+        rows = store.rows()
+    s2, s3 = summarize(rows, tolerance=0.05)
+    assert (s2.controller, s2.dof, s2.runs, s2.failed, s2.diverged) == ("paper", 2, 7, 1, 1)
+    assert s2.converged == pytest.approx(4 / 7)  # 0.01 .. 0.04 of 7 runs
+    assert s2.median == pytest.approx(0.03)
+    # linear interpolation: position 0.95 (5 - 1) = 3.8 between 0.04 and 0.1
+    assert s2.p95 == pytest.approx(0.04 + 0.8 * 0.06) == pytest.approx(np.percentile(errs, 95))
+    assert (s3.dof, s3.runs, s3.converged, s3.median) == (3, 1, 0.0, 0.2)
+    table = format_table([s2, s3], tolerance=0.05)
+    assert "| paper | 2 | 7 | 1 | 1 | 0.57 | 30.00 | 88.00 |" in table
+    png = plot_error_histogram(rows, tmp_path / "h.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

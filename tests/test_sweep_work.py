@@ -1,0 +1,106 @@
+"""Sweep work functions: metrics against closed forms, the unmodified controller, divergence."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from modarm.control import ControllerParams, DecentralizedController, GainSet, baseline_gains
+from modarm.library import ModuleLibrary
+from modarm.sweep.generator import generate_assemblies
+from modarm.sweep.inventory import Inventory
+from modarm.sweep.runs import ControllerKind, RunParams, RunTask
+from modarm.sweep.work import (
+    control_work,
+    error_metrics,
+    make_controller,
+    pd_work,
+    task_reference,
+    task_robot,
+)
+
+
+@pytest.fixture(scope="module")
+def two_dof():
+    lib = ModuleLibrary.load()
+    inv = Inventory(
+        name="w",
+        modules=(("joint_m", 2), ("link_m_200", 2)),
+        dof_min=2,
+        dof_max=2,
+        base_modules=("joint_m",),
+    )
+    return generate_assemblies(inv, 1, seed=3, library=lib)[0]
+
+
+def test_error_metrics_of_a_sine_match_the_closed_form():
+    t = np.arange(0, 4001) * 1e-3  # [0, 4] s
+    e = np.stack([0.1 * np.sin(2 * np.pi * t), 0.2 * np.cos(2 * np.pi * t)], axis=1)
+    m = error_metrics(t, e, 3.0 * e, RunParams(duration=4.0, settle_time=1.0), diverged=False)
+    assert m.max_error == pytest.approx(0.2)
+    # RMS over 3 whole periods (+1 sample) of both joints: sqrt((0.1^2 + 0.2^2) / 4)
+    assert m.rms_error == pytest.approx(math.sqrt((0.01 + 0.04) / 4), rel=1e-3)
+    assert m.peak_torque == pytest.approx(0.6)
+    assert (m.steps, m.sim_time, m.diverged) == (4001, 4.0, False)
+
+
+def test_computed_torque_run_matches_the_linear_error_dynamics(two_dof):
+    # CT cancels M, C, G and friction exactly: e'' + Kd e' + Kp e = 0 with e(0) = 0 and
+    # e'(0) = -yd_r(0) (the run starts on the reference at rest), so
+    # e(t) = e'(0) (exp(s1 t) - exp(s2 t)) / (s1 - s2), s1,2 the roots of s^2 + Kd s + Kp.
+    params = RunParams(
+        controller=ControllerKind.COMPUTED_TORQUE, duration=1.0, dt=1e-4, settle_time=0.5
+    )
+    task = RunTask(two_dof.name, two_dof.dof, two_dof.spec_yaml, params)
+    m = control_work(task)
+    kp, kd = baseline_gains(GainSet.FAIR)
+    s1, s2 = np.roots([1.0, kd, kp])
+    plant = task_robot(task).plant
+    ed0 = -task_reference(plant, params).evaluate(0.0)[1]
+    t = np.arange(500, 1001) * 1e-3
+    e = np.real(np.outer((np.exp(s1 * t) - np.exp(s2 * t)) / (s1 - s2), ed0))
+    assert not m.diverged and m.sim_time == pytest.approx(1.0)
+    assert m.max_error == pytest.approx(np.abs(e).max(), rel=1e-5)
+    assert m.rms_error == pytest.approx(np.sqrt(np.mean(e**2)), rel=1e-5)
+
+
+def test_the_paper_controller_is_the_same_on_every_assembly(two_dof):
+    plant = task_robot(RunTask(two_dof.name, 2, two_dof.spec_yaml, RunParams())).plant
+    ctrl = make_controller(ControllerKind.PAPER, task_reference(plant, RunParams()), plant)
+    assert isinstance(ctrl, DecentralizedController)
+    assert ctrl.params == ControllerParams()  # the paper's parameters, no per-assembly tuning
+    assert ctrl.params.k == (4.0, 10.0) and ctrl.params.rho == 0.05
+
+
+def test_paper_controller_run_gives_finite_metrics(two_dof):
+    params = RunParams(controller=ControllerKind.PAPER, duration=0.3, settle_time=0.1)
+    m = control_work(RunTask(two_dof.name, 2, two_dof.spec_yaml, params))
+    assert not m.diverged and m.sim_time == pytest.approx(0.3)
+    assert 0.0 <= m.rms_error <= m.max_error < params.diverge_threshold
+    assert math.isfinite(m.peak_torque)
+
+
+def test_a_run_that_leaves_the_error_bound_is_diverged_not_failed(two_dof):
+    # bound far below the initial velocity error's effect: the simulator stops early
+    params = RunParams(
+        controller=ControllerKind.PD, duration=1.0, settle_time=0.0, diverge_threshold=1e-4
+    )
+    m = control_work(RunTask(two_dof.name, 2, two_dof.spec_yaml, params))
+    assert m.diverged and m.sim_time < 1.0
+    mine = pd_work(
+        RunTask(
+            two_dof.name,
+            2,
+            two_dof.spec_yaml,
+            RunParams(
+                controller=ControllerKind.PD,
+                duration=1.0,
+                dt=1e-3,
+                settle_time=0.0,
+                diverge_threshold=1e-4,
+            ),
+        )
+    )
+    assert mine.diverged and mine.sim_time < 1.0
