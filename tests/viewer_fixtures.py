@@ -7,6 +7,8 @@ Every fixture tears down what it started (server processes, browsers).
 
 from __future__ import annotations
 
+import base64
+import json
 import os
 import re
 import signal
@@ -17,6 +19,7 @@ import time
 
 import numpy as np
 import pytest
+import umsgpack
 from browser_util import CHROMIUM, CHROMIUM_ARGS, REPO, VIEWPORT
 
 from modarm.example_robots import load_example_robot
@@ -36,6 +39,15 @@ def paper_b():
 def ur5():
     """UR5 from example-robot-data (Collada visual meshes)."""
     return load_example_robot("ur5")
+
+
+_COMMANDS = re.compile(r"var commands = (\[.*?\]);", re.S)
+
+
+def embedded_commands(html: str) -> list[dict]:
+    """The Meshcat commands an exported page replays, decoded."""
+    blobs = json.loads(_COMMANDS.search(html).group(1))
+    return [umsgpack.unpackb(base64.b64decode(b)) for b in blobs]
 
 
 def synthetic_motion(duration: float = 2.0, samples: int = 201) -> Trajectory:

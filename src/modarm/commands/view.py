@@ -28,7 +28,7 @@ _ASSEMBLY_SUFFIXES = (".yaml", ".yml")
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare the options of ``modarm view``."""
     parser.add_argument("file", type=Path, help="assembly file (.yaml) or URDF (.urdf)")
-    parser.add_argument("--results", type=Path, help="results .npz to replay (t, q and the reference y)")
+    parser.add_argument("--results", type=Path, help="results .npz to replay (t, q, reference y)")
     parser.add_argument("--html", type=Path, help="write a self-contained HTML page and exit")
     parser.add_argument("--frames", action="store_true", help="draw the connector frames")
     parser.add_argument("--joint-axes", action="store_true", help="draw the joint axes")
