@@ -8,11 +8,16 @@ with (eq. 31) V = sum_i [e_i^T P_i e_i / 2 + |theta~_if|^2 / (2 eta_f)
 
 theta* is not known in closed form; it is estimated on the visited states:
 
-* theta_if*, theta_ig*: least-squares fit of the true f_i, g_i of the decomposition
-  (eq. 5; :func:`modarm.decomposition.fit_decomposition`) on the controller's own
-  bases, giving w_i1 = (f_i - f_hat_i*) + (g_i - g_hat_i*) u_i (eq. 19);
+* theta_if*, theta_ig*: fit of the true f_i, g_i of the decomposition (eq. 5) on the
+  controller's own bases over the visited states, giving
+  w_i1 = (f_i - f_hat_i*) + (g_i - g_hat_i*) u_i (eq. 19);
 * theta_ip*: d_ij from the Assumption 2 LP along the run (eq. 13), p_i = n max d_ij E_i
-  (eq. 18), least-squares fit of p_i on xi_p(|s_i|), w_i2 = p_i - p_hat_i* (eq. 20).
+  (eq. 18), fit of p_i on xi_p(|s_i|), w_i2 = p_i - p_hat_i* (eq. 20).
+
+Eq. (16)-(18) take theta* inside bounded sets Omega; the fits are therefore ridge
+least squares, argmin |X theta - y|^2 + lam |theta|^2 with lam = ``ridge`` x
+mean(diag X^T X), so that basis functions the run never visits do not get
+arbitrary coefficients (which would inflate V(0) and V(T) alike).
 
 The integrals use the trapezoidal rule on the controller-state record (every
 ``state_record_every`` steps). The report gives both sides as functions of T and
@@ -30,7 +35,6 @@ from modarm.decomposition import (
     Decomposition,
     assumption2_weights,
     filtered_error,
-    fit_decomposition,
     interconnection_bound_along,
 )
 from modarm.errors import VerificationError
@@ -87,11 +91,20 @@ def _cumtrapz(y: np.ndarray, t: np.ndarray) -> np.ndarray:
     return out
 
 
+def ridge_fit(x: np.ndarray, y: np.ndarray, ridge: float = 1e-3) -> np.ndarray:
+    """argmin |x theta - y|^2 + lam |theta|^2, lam = ridge x mean(diag(x^T x))."""
+    xtx = x.T @ x
+    lam = ridge * float(np.mean(np.diag(xtx)))
+    return np.linalg.solve(xtx + lam * np.eye(xtx.shape[0]), x.T @ y)
+
+
 def hinf_check(
     result: SimulationResult,
     plant: Plant,
     controller: DecentralizedController,
     decomposition: Decomposition | None = None,
+    *,
+    ridge: float = 1e-3,
 ) -> HinfReport:
     """Evaluate eq. (44) along ``result`` (a run of ``controller`` on ``plant``)."""
     if not isinstance(controller, DecentralizedController):
@@ -111,7 +124,6 @@ def hinf_check(
     dec = decomposition if decomposition is not None else Decomposition.from_plant(plant)
     qdd = plant.forward_dynamics_batch(q, qd, u + np.array([plant.friction_torque(v) for v in qd]))
     jc = controller.joints[0]
-    fits = fit_decomposition(dec, jc.basis_f.xi_batch, jc.basis_g.xi_batch, q, qd, u)
     p = prm.p
     s = filtered_error(e0, e1, p)
     bound = interconnection_bound_along(dec, q, qd, qdd, s)
@@ -119,14 +131,20 @@ def hinf_check(
     p_true = n * strength * assumption2_weights(s)  # eq. (18), (T, n)
     w = np.empty((t.size, n))
     v = np.zeros(t.size)
-    for i in range(n):
+    for i, sub in enumerate(dec.subsystems):
+        xf = jc.basis_f.xi_batch(np.column_stack([q[:, i], qd[:, i]]))
+        xg = jc.basis_g.xi_batch(q[:, i])
         xp = jc.basis_p.xi_batch(np.abs(s[:, i]))
-        theta_p, *_ = np.linalg.lstsq(xp, p_true[:, i], rcond=None)
-        w2 = p_true[:, i] - xp @ theta_p
-        w[:, i] = np.abs(fits[i].w1) + np.abs(w2)
+        f_true, g_true = sub.f(q[:, i], qd[:, i]), sub.g(q[:, i])
+        theta_f = ridge_fit(xf, f_true, ridge)
+        theta_g = ridge_fit(xg, g_true, ridge)
+        theta_p = ridge_fit(xp, p_true[:, i], ridge)
+        w1 = (f_true - xf @ theta_f) + (g_true - xg @ theta_g) * u[:, i]  # (19)
+        w2 = p_true[:, i] - xp @ theta_p  # (20)
+        w[:, i] = np.abs(w1) + np.abs(w2)  # (21)
         zi = z[:, controller.joint_slice(i)]
-        dtf = fits[i].theta_f - zi[:, jc.slice_f]
-        dtg = fits[i].theta_g - zi[:, jc.slice_g]
+        dtf = theta_f - zi[:, jc.slice_f]
+        dtg = theta_g - zi[:, jc.slice_g]
         dtp = theta_p - zi[:, jc.slice_p]
         ei = np.stack([e0[:, i], e1[:, i]], axis=1)
         v += (

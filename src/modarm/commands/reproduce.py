@@ -1,0 +1,147 @@
+"""``modarm reproduce``: the paper's section IV for both configurations.
+
+For paper_a and paper_b (q(0) = [2, 2], qd(0) = 0, the paper's references and
+parameters) it runs the unmodified fuzzy controller and the four baselines (PD and
+computed torque with K = [4, 10] and with the fair gains), and writes to ``--out``:
+
+* ``<config>/<controller>.npz`` + ``.json`` (the runs),
+* ``<config>/fig_tracking.png`` (the paper's Fig. 3 / Fig. 4 style: desired dotted,
+  actual solid, one panel per joint), ``fig_error.png``, ``fig_torque.png``,
+  ``fig_learned.png`` (f_hat, g_hat against the true f_i, g_i),
+* ``<config>/hinf.json`` (eq. 44 along the fuzzy run),
+* ``table.md`` and ``table.json``: per configuration and controller, max |e| and RMS e
+  over [5, 20] s per joint, |e| at t = 1, 2, 5, 10, 20 s, peak torque.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+from modarm import plots
+from modarm.control import DecentralizedController
+from modarm.decomposition import Decomposition
+from modarm.errors import SimulationDivergedError
+from modarm.hinf import hinf_check
+from modarm.results import CHECK_TIMES
+from modarm.sim import Backend, SimulationConfig, simulate
+from modarm.sim.experiments import COMPARISON, ControllerKind, build_controller, paper_case
+
+NAME = "reproduce"
+HELP = "reproduce the paper's section IV (both configurations, fuzzy + baselines)"
+CONFIGS = ("paper_a", "paper_b")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", default="reproduce", help="output directory")
+    parser.add_argument("--duration", type=float, default=20.0, help="[s]")
+    parser.add_argument("--step", type=float, default=1e-4, help="RK4 step [s]")
+    parser.add_argument("--backend", choices=[b.value for b in Backend], default="reference")
+    parser.add_argument("--configs", nargs="+", choices=CONFIGS, default=list(CONFIGS))
+    parser.add_argument("--fuzzy-only", action="store_true", help="skip the baselines")
+
+
+def _fmt(v) -> str:
+    return "-" if v is None else f"{v:.4g}"
+
+
+def table_markdown(rows: list[dict]) -> str:
+    """The section IV table as Markdown (one row per configuration, controller, joint)."""
+    times = [f"{t:g}" for t in CHECK_TIMES]
+    head = (
+        ["config", "controller", "joint", "max abs e [5,20] [rad]", "RMS e [5,20] [rad]"]
+        + [f"abs e({t} s)" for t in times]
+        + ["peak tau [N.m]", "status"]
+    )
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        m = r["metrics"]
+        for j in range(len(m["peak_tau"])):
+            at = [m["abs_e_at"].get(t) for t in times]
+            cells = [
+                r["config"],
+                r["controller"],
+                str(j + 1),
+                _fmt(m["max_abs_e"][j] if m["max_abs_e"] else None),
+                _fmt(m["rms_e"][j] if m["rms_e"] else None),
+                *[_fmt(a[j] if a else None) for a in at],
+                _fmt(m["peak_tau"][j]),
+                r["status"],
+            ]
+            lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def run(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = SimulationConfig(duration=args.duration, step=args.step, backend=Backend(args.backend))
+    choices = COMPARISON[:1] if args.fuzzy_only else COMPARISON
+    rows: list[dict] = []
+    failures = 0
+    for name in args.configs:
+        case = paper_case(name)
+        d = out / name
+        dec = Decomposition.from_plant(case.robot.plant)
+        for choice in choices:
+            ctrl = build_controller(choice, case)
+            start = time.perf_counter()
+            try:
+                res = simulate(
+                    case.robot.plant,
+                    ctrl,
+                    case.q0,
+                    case.qd0,
+                    cfg,
+                    robot=case.robot,
+                    extra={"case": name, "label": choice.label},
+                )
+                status = "ok"
+            except SimulationDivergedError as err:
+                res, status = getattr(err, "partial", None), f"diverged: {err}"
+                if choice.kind is ControllerKind.FUZZY:
+                    failures += 1
+            wall = time.perf_counter() - start
+            print(f"{name} {choice.label}: {status} ({wall:.1f} s wall)", flush=True)
+            if res is None:
+                continue
+            res.save(d / choice.label)
+            row = {
+                "config": name,
+                "controller": choice.label,
+                "status": status,
+                "metrics": res.metrics(),
+            }
+            title = f"{name}: {choice.label}"
+            if choice.kind is ControllerKind.FUZZY:
+                plots.plot_tracking(
+                    res, d / "fig_tracking.png", f"Tracking performance of configuration {name[-1]}"
+                )
+                plots.plot_error(res, d / "fig_error.png", f"{title}: tracking error")
+                plots.plot_torque(res, d / "fig_torque.png", f"{title}: torque")
+                if isinstance(ctrl, DecentralizedController):
+                    plots.plot_learned(
+                        res,
+                        ctrl,
+                        dec,
+                        d / "fig_learned.png",
+                        f"{title}: fuzzy systems vs true f_i, g_i",
+                    )
+                    rep = hinf_check(res, case.robot.plant, ctrl, dec).to_dict()
+                    (d / "hinf.json").write_text(json.dumps(rep, indent=2))
+                    row["hinf"] = rep
+                    print(
+                        f"  eq. (44): lhs {rep['lhs_T']:.6g} <= rhs {rep['rhs_T']:.6g}, "
+                        f"margin {rep['margin_T']:.4g}, holds = {rep['holds']}"
+                    )
+            else:
+                plots.plot_tracking(res, d / f"fig_tracking_{choice.label}.png", title)
+            rows.append(row)
+    md = table_markdown(rows)
+    (out / "table.md").write_text(md)
+    (out / "table.json").write_text(json.dumps(rows, indent=2))
+    print(md)
+    print(f"wrote {out}/")
+    return 1 if failures else 0

@@ -1,0 +1,125 @@
+"""``modarm simulate FILE``: one closed-loop run of an assembly, saved as .npz + .json."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from modarm.control import ControllerParams, GainSet, RobustModification
+from modarm.errors import ModarmError, TrajectoryError
+from modarm.sim import Backend, ControlMode, SimulationConfig
+from modarm.sim.experiments import (
+    PAPER_Q0,
+    Case,
+    ControllerChoice,
+    ControllerKind,
+    default_case,
+    run_case,
+)
+from modarm.trajectories import (
+    QuinticPointToPoint,
+    ReferenceKind,
+    paper_reference_a,
+    paper_reference_b,
+)
+
+NAME = "simulate"
+HELP = "simulate an assembly in closed loop (fuzzy controller or a baseline)"
+
+
+def _enum_names(e) -> list[str]:
+    return [m.value for m in e]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("file", help="assembly YAML file, or example:ur5 / example:panda")
+    parser.add_argument("--controller", choices=_enum_names(ControllerKind), default="fuzzy")
+    parser.add_argument(
+        "--gains",
+        choices=_enum_names(GainSet),
+        default="paper",
+        help="baseline gains: paper K = [4, 10] or fair (~254, 135)",
+    )
+    parser.add_argument("--duration", type=float, default=20.0, help="[s]")
+    parser.add_argument("--step", type=float, default=1e-4, help="RK4 step [s]")
+    parser.add_argument(
+        "--trajectory",
+        choices=_enum_names(ReferenceKind),
+        default=None,
+        help="reference (default: paper_a/paper_b for those files, else default)",
+    )
+    parser.add_argument("--q0", type=float, nargs="+", default=None, help="q(0) [rad]")
+    parser.add_argument("--mode", choices=_enum_names(ControlMode), default="continuous")
+    parser.add_argument("--control-period", type=float, default=None, help="sampled mode [s]")
+    parser.add_argument("--backend", choices=_enum_names(Backend), default="reference")
+    parser.add_argument(
+        "--robust",
+        action="store_true",
+        help="enable the robust modification (g_hat >= g_min, theta_p dead zone)",
+    )
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("-o", "--out", default="run", help="output stem (writes .npz and .json)")
+
+
+def _load(file: str):
+    if file.startswith("example:"):
+        from modarm.example_robots import load_example_robot
+
+        return load_example_robot(file.split(":", 1)[1])
+    from modarm.robot import load_robot
+
+    return load_robot(file)
+
+
+def run(args: argparse.Namespace) -> int:
+    robot = _load(args.file)
+    case = default_case(robot)
+    kind = ReferenceKind(args.trajectory) if args.trajectory else None
+    stem = Path(args.file).stem
+    if kind is None and stem in ("paper_a", "paper_b"):
+        kind = ReferenceKind(stem)
+    n = robot.plant.n
+    if kind in (ReferenceKind.PAPER_A, ReferenceKind.PAPER_B):
+        if n != 2:
+            raise TrajectoryError(f"{args.file}: the paper references need 2 joints, not {n}")
+        ref = paper_reference_a() if kind is ReferenceKind.PAPER_A else paper_reference_b()
+        case = Case(case.name, robot, ref, np.array(PAPER_Q0), np.zeros(2))
+    elif kind is ReferenceKind.QUINTIC:
+        # rest-to-rest from the default reference's start half-way to its upper envelope
+        # (inside the joint limits), in half the run
+        y0 = case.reference.evaluate(0.0)[0]
+        y1 = 0.5 * (y0 + case.reference.bounds()[1])
+        ref = QuinticPointToPoint(y0, y1, max(args.duration / 2, 0.1))
+        case = Case(case.name, robot, ref, case.q0, case.qd0)
+    if args.q0 is not None:
+        if len(args.q0) != n:
+            raise TrajectoryError(f"--q0 needs {n} values for {args.file}, got {len(args.q0)}")
+        case = Case(case.name, robot, case.reference, np.array(args.q0), case.qd0)
+    params = ControllerParams(
+        robust=RobustModification.recommended() if args.robust else RobustModification()
+    )
+    mode = ControlMode(args.mode)
+    cfg = SimulationConfig(
+        duration=args.duration,
+        step=args.step,
+        mode=mode,
+        control_period=args.control_period,
+        backend=Backend(args.backend),
+        seed=args.seed,
+        progress=None,
+    )
+    ckind = ControllerKind(args.controller)
+    choice = ControllerChoice(ckind, None if ckind is ControllerKind.FUZZY else GainSet(args.gains))
+    res, err = run_case(case, choice, cfg, params)
+    if res is None:
+        raise ModarmError(f"{args.file}: {err}")
+    npz, js = res.save(args.out)
+    print(f"{robot.name}: {choice.label}, {args.duration:g} s at h = {args.step:g} s")
+    if err:
+        print(f"DIVERGED: {err}")
+    print(json.dumps(res.metrics(), indent=1))
+    print(f"wrote {npz} and {js}")
+    return 1 if err else 0

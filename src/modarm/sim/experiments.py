@@ -1,0 +1,141 @@
+"""Ready-made experiments: the paper's section IV cases and controller comparisons.
+
+* :func:`paper_case` ("paper_a" / "paper_b"): the assembly, the paper's reference and
+  q(0) = [2, 2], qd(0) = 0.
+* :func:`default_case`: any robot with :func:`~modarm.trajectories.default_reference`
+  and q(0) = y_r(0) + 0.1 rad (clipped to the limits), qd(0) = 0.
+* :func:`build_controller` / :data:`COMPARISON`: the fuzzy controller and the four
+  baselines (PD and computed torque, each with the paper's and the fair gains),
+  all from the same :class:`~modarm.control.ControllerParams`.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+
+from modarm.control import (
+    ComputedTorqueController,
+    Controller,
+    ControllerParams,
+    DecentralizedController,
+    GainSet,
+    PDController,
+    baseline_gains,
+)
+from modarm.errors import ControllerConfigError, SimulationDivergedError
+from modarm.paths import ASSEMBLIES_DIR
+from modarm.results import SimulationResult
+from modarm.sim.config import SimulationConfig
+from modarm.sim.simulate import simulate
+from modarm.trajectories import (
+    Trajectory,
+    default_reference,
+    paper_reference_a,
+    paper_reference_b,
+)
+
+PAPER_Q0 = (2.0, 2.0)
+"""q(0) of section IV [rad]."""
+
+
+class ControllerKind(enum.Enum):
+    """Controller families."""
+
+    FUZZY = "fuzzy"
+    PD = "pd"
+    CT = "ct"
+
+
+@dataclass(frozen=True)
+class ControllerChoice:
+    """One controller of a comparison: kind and (for baselines) gain set."""
+
+    kind: ControllerKind
+    gains: GainSet | None = None
+
+    @property
+    def label(self) -> str:
+        return self.kind.value if self.gains is None else f"{self.kind.value}_{self.gains.value}"
+
+
+COMPARISON: tuple[ControllerChoice, ...] = (
+    ControllerChoice(ControllerKind.FUZZY),
+    ControllerChoice(ControllerKind.PD, GainSet.PAPER),
+    ControllerChoice(ControllerKind.PD, GainSet.FAIR),
+    ControllerChoice(ControllerKind.CT, GainSet.PAPER),
+    ControllerChoice(ControllerKind.CT, GainSet.FAIR),
+)
+"""The fuzzy controller and the four baselines, in table order."""
+
+
+@dataclass(frozen=True, eq=False)
+class Case:
+    """A robot, a reference and an initial state."""
+
+    name: str
+    robot: object
+    reference: Trajectory
+    q0: np.ndarray
+    qd0: np.ndarray
+
+
+def paper_case(name: str) -> Case:
+    """Section IV configuration ``name`` ("paper_a" or "paper_b")."""
+    from modarm.robot import load_robot
+
+    refs = {"paper_a": paper_reference_a, "paper_b": paper_reference_b}
+    if name not in refs:
+        raise ControllerConfigError(
+            f"unknown paper configuration '{name}'; valid: {', '.join(sorted(refs))}"
+        )
+    robot = load_robot(ASSEMBLIES_DIR / f"{name}.yaml")
+    return Case(name, robot, refs[name](), np.array(PAPER_Q0), np.zeros(2))
+
+
+def default_case(robot, name: str | None = None, offset: float = 0.1) -> Case:
+    """Any robot on its default reference, starting ``offset`` [rad] off it."""
+    plant = robot.plant
+    ref = default_reference(plant.lower_limits, plant.upper_limits)
+    lo = np.where(np.isfinite(plant.lower_limits), plant.lower_limits, -np.inf)
+    hi = np.where(np.isfinite(plant.upper_limits), plant.upper_limits, np.inf)
+    q0 = np.clip(ref.evaluate(0.0)[0] + offset, lo, hi)
+    return Case(name or robot.name, robot, ref, q0, np.zeros(plant.n))
+
+
+def build_controller(
+    choice: ControllerChoice, case: Case, params: ControllerParams | None = None
+) -> Controller:
+    """The controller ``choice`` for ``case`` (no per-assembly tuning: same params)."""
+    prm = params if params is not None else ControllerParams()
+    if choice.kind is ControllerKind.FUZZY:
+        return DecentralizedController(case.reference, prm)
+    kp, kd = baseline_gains(choice.gains or GainSet.PAPER, prm)
+    if choice.kind is ControllerKind.PD:
+        return PDController(case.reference, kp, kd, label=choice.label)
+    return ComputedTorqueController(case.reference, case.robot.plant, kp, kd, label=choice.label)
+
+
+def run_case(
+    case: Case,
+    choice: ControllerChoice,
+    config: SimulationConfig,
+    params: ControllerParams | None = None,
+) -> tuple[SimulationResult | None, str | None]:
+    """Run one controller on one case; returns (result, None) or (partial, error text)."""
+    ctrl = build_controller(choice, case, params)
+    try:
+        res = simulate(
+            case.robot.plant,
+            ctrl,
+            case.q0,
+            case.qd0,
+            config,
+            robot=case.robot,
+            extra={"case": case.name, "label": choice.label},
+        )
+    except SimulationDivergedError as err:
+        return getattr(err, "partial", None), str(err)
+    return res, None
