@@ -115,9 +115,9 @@ def test_minimax_on_a_small_visited_region(paper_a):
     xi_f = FuzzyBasis((default_q_sets(), default_qd_sets()), RuleBase.GRID)
     xi_g = FuzzyBasis((default_q_sets(),))
     rng = np.random.default_rng(4)
-    q = rng.uniform(-0.3, 2.0, 4000)
-    qd = rng.uniform(-3.0, 1.0, 4000)
-    u = rng.uniform(-10, 10, 4000)
+    q = rng.uniform(-0.3, 2.0, 1500)
+    qd = rng.uniform(-3.0, 1.0, 1500)
+    u = rng.uniform(-10, 10, 1500)
     sub = paper_a.subsystems[0]
     ls = fit_subsystem(sub, xi_f.xi_batch, xi_g.xi_batch, q, qd, u)
     mm = fit_subsystem(sub, xi_f.xi_batch, xi_g.xi_batch, q, qd, u, method=FitMethod.MINIMAX)

@@ -12,8 +12,10 @@ and the minimum approximation error along a run is
 
 Here U is replaced by the visited samples (q_i(t), qd_i(t)). :class:`FitMethod`
 ``MINIMAX`` solves (16)-(17) on the samples exactly as a linear programme
-(minimise tau s.t. -tau <= X theta - y <= tau); ``LEAST_SQUARES`` (default) minimises the
-sum of squares instead, a cheaper estimate whose sup error is never below the minimax one.
+(minimise tau s.t. -tau <= X theta - y <= tau; HiGHS, interior point as fallback; if the
+least-squares theta has a smaller sup error within the solver tolerance, that one is kept);
+``LEAST_SQUARES`` (default) minimises the sum of squares instead, a cheaper estimate whose sup
+error is never below the minimax one.
 An optional box |theta_l| <= theta_bound plays the role of Omega (MINIMAX only).
 
 The basis is passed as a *batched* callable ``xi(X) -> (T, L)`` with X of shape (T, k),
@@ -84,10 +86,18 @@ def _fit(x: np.ndarray, y: np.ndarray, method: FitMethod, bound: float | None) -
     if not np.any(active):
         return theta
     xa = x[:, active]
+    ls = np.linalg.lstsq(xa, y, rcond=None)[0]
     if method is FitMethod.LEAST_SQUARES:
-        theta[active] = np.linalg.lstsq(xa, y, rcond=None)[0]
-    else:
-        theta[active] = _minimax(xa, y, bound)
+        theta[active] = ls
+        return theta
+    mm = _minimax(xa, y, bound)
+    # the LP solver's tolerance (~1e-7) can leave it above the least-squares sup error when
+    # the optimum is tiny: keep whichever is better (and admissible)
+    if (bound is None or np.abs(ls).max() <= bound) and (
+        np.abs(xa @ ls - y).max() < np.abs(xa @ mm - y).max()
+    ):
+        mm = ls
+    theta[active] = mm
     return theta
 
 
