@@ -137,10 +137,12 @@ def _solve_row(weights: np.ndarray, h_abs: np.ndarray, objective: BoundObjective
             ]
         )
         b_ub = np.concatenate([-h_abs, np.zeros(n)])
-    res = linprog(c, A_ub=a_ub, b_ub=b_ub, bounds=(0.0, None), method="highs")
-    if res.status != 0:
-        raise DecompositionError(f"Assumption 2 LP for row {row} failed: {res.message}")
-    return res.x[:n]
+    res = None
+    for solver in ("highs", "highs-ipm"):  # dual simplex can stall on degenerate bases
+        res = linprog(c, A_ub=a_ub, b_ub=b_ub, bounds=(0.0, None), method=solver)
+        if res.status == 0:
+            return res.x[:n]
+    raise DecompositionError(f"Assumption 2 LP for row {row} failed: {res.message}")
 
 
 def estimate_interconnection_bound(
