@@ -74,12 +74,19 @@ def test_the_paper_controller_is_the_same_on_every_assembly(two_dof):
     assert ctrl.params.k == (4.0, 10.0) and ctrl.params.rho == 0.05
 
 
-def test_paper_controller_run_gives_finite_metrics(two_dof):
+def test_paper_controller_run_is_the_same_on_both_backends(two_dof):
+    from modarm.sim import Backend
+
     params = RunParams(controller=ControllerKind.PAPER, duration=0.3, settle_time=0.1)
-    m = control_work(RunTask(two_dof.name, 2, two_dof.spec_yaml, params))
-    assert not m.diverged and m.sim_time == pytest.approx(0.3)
-    assert 0.0 <= m.rms_error <= m.max_error < params.diverge_threshold
-    assert math.isfinite(m.peak_torque)
+    task = RunTask(two_dof.name, 2, two_dof.spec_yaml, params)
+    fast = control_work(task)  # the sweep's default for the paper controller
+    ref = control_work(task, backend=Backend.REFERENCE)
+    assert (fast.backend, ref.backend) == ("fast", "reference")
+    assert not fast.diverged and fast.sim_time == pytest.approx(0.3)
+    assert 0.0 <= fast.rms_error <= fast.max_error < params.diverge_threshold
+    assert fast.max_error == pytest.approx(ref.max_error, abs=1e-9)
+    assert fast.rms_error == pytest.approx(ref.rms_error, abs=1e-9)
+    assert fast.peak_torque == pytest.approx(ref.peak_torque, rel=1e-7)
 
 
 def test_a_run_that_leaves_the_error_bound_is_diverged_not_failed(two_dof):

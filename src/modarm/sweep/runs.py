@@ -140,6 +140,7 @@ class RunMetrics:
         diverged: the loop went non-finite or the error exceeded the threshold.
         steps: control steps actually simulated.
         sim_time: simulated time reached [s].
+        backend: integrator that ran it ("reference", "fast" or "" when not the simulator).
     """
 
     max_error: float
@@ -148,6 +149,7 @@ class RunMetrics:
     diverged: bool
     steps: int
     sim_time: float
+    backend: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)

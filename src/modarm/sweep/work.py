@@ -11,7 +11,9 @@ on the reference, q(0) = y_r(0), with qd(0) = 0.
   unmodified decentralized adaptive fuzzy controller (eq. 14, 26-29) with the
   paper's parameters (:class:`modarm.control.ControllerParams` defaults), the
   same on every assembly; ``PD`` and ``COMPUTED_TORQUE`` are the baselines with
-  the "fair" gains (the fuzzy law's linear part, :attr:`GainSet.FAIR`).
+  the "fair" gains (the fuzzy law's linear part, :attr:`GainSet.FAIR`). The
+  paper controller runs on the FAST (numba) backend when available
+  (:func:`default_backend`).
 - :func:`pd_work`: a self-contained independent-joint PD loop (semi-implicit
   Euler on the Pinocchio forward dynamics of eq. (1) plus joint friction):
   cheap, real and independent of :mod:`modarm.control`; the engine tests use it.
@@ -23,6 +25,7 @@ left the bounds (|e| > ``diverge_threshold``, non-finite values) before the end.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -151,8 +154,30 @@ def make_controller(kind: ControllerKind, reference, plant: Plant):
     )
 
 
-def control_work(task: RunTask) -> RunMetrics:
+def default_backend(kind: ControllerKind):
+    """FAST (numba, :mod:`modarm.fast`) for the paper controller when it imports, else REFERENCE.
+
+    The FAST loop reproduces the reference loop to 1e-9 rad at the same step (its
+    contract, :mod:`modarm.sim.backend`), so the backend is not part of the run key;
+    it is recorded in :attr:`RunMetrics.backend`. The baselines run on REFERENCE.
+    """
+    from modarm.sim import Backend
+
+    if kind is ControllerKind.PAPER:
+        try:
+            import modarm.fast  # noqa: F401 - registers the FAST backend
+        except ImportError:
+            return Backend.REFERENCE
+        return Backend.FAST
+    return Backend.REFERENCE
+
+
+def control_work(task: RunTask, backend=None) -> RunMetrics:
     """Work function: the project's controller of ``task.params.controller`` on the assembly.
+
+    Args:
+        task: the run.
+        backend: a :class:`modarm.sim.Backend`; None = :func:`default_backend`.
 
     A diverged run (:class:`SimulationDivergedError`) is a result, not a failure:
     its metrics come from the partial run and ``diverged`` is True.
@@ -161,6 +186,7 @@ def control_work(task: RunTask) -> RunMetrics:
     from modarm.sim import SimulationConfig, simulate
 
     params = task.params
+    backend = default_backend(params.controller) if backend is None else backend
     robot = task_robot(task)
     plant = robot.plant
     reference = task_reference(plant, params)
@@ -173,6 +199,7 @@ def control_work(task: RunTask) -> RunMetrics:
         state_record_every=10 * every,
         max_error=params.diverge_threshold,
         progress=False,
+        backend=backend,
     )
     try:
         res = simulate(plant, controller, reference.evaluate(0.0)[0], config=config, robot=robot)
@@ -187,6 +214,8 @@ def control_work(task: RunTask) -> RunMetrics:
                 diverged=True,
                 steps=0,
                 sim_time=float(err.time),
+                backend=backend.value,
             )
         diverged = True
-    return error_metrics(res.t, res.e, res.tau, params, diverged)
+    m = error_metrics(res.t, res.e, res.tau, params, diverged)
+    return dataclasses.replace(m, backend=backend.value)
