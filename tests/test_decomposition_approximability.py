@@ -71,6 +71,8 @@ def test_fuzzy_basis_fit(paper_a, rules):
         np.testing.assert_allclose(a.f_error, sub.f(q[:, i], qd[:, i]) - xf @ a.theta_f, atol=1e-12)
         np.testing.assert_allclose(a.w1, a.f_error + a.g_error * u[:, i], atol=1e-12)
         np.testing.assert_allclose(b.w1, b.f_error + b.g_error * u[:, i], atol=1e-12)
+        # g_i = 1 / M_i is constant and the normalised basis is a partition of unity
+        assert a.g_error_max < 1e-9
         assert b.f_error_max <= a.f_error_max * (1 + 1e-7) + 1e-9
         assert b.g_error_max <= a.g_error_max * (1 + 1e-7) + 1e-9
         # least squares minimises the sum of squares: below the minimax fit's

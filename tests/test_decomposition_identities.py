@@ -19,16 +19,19 @@ import numpy as np
 import pytest
 
 from modarm.decomposition import Decomposition, JointKind, LocalSplit, QuadratureSpec
+from modarm.example_robots import load_example_robot
 from modarm.paths import ASSEMBLIES_DIR, example_robot_data_dir
 from modarm.plant import Plant
 from modarm.robot import load_robot
 
 RTOL = 1e-9
 ASSEMBLIES = sorted(p.stem for p in ASSEMBLIES_DIR.glob("*.yaml"))
-PLANTS = [*ASSEMBLIES, "ur5", "ur5_armature"]
+PLANTS = [*ASSEMBLIES, "ur5", "ur5_armature", "panda"]
 
 
 def _plant(name: str) -> Plant:
+    if name == "panda":  # 7-DOF arm of example-robot-data (fingers locked)
+        return load_example_robot("panda").plant
     if name.startswith("ur5"):
         urdf = example_robot_data_dir() / "ur_description" / "urdf" / "ur5_robot.urdf"
         plant = Plant.from_urdf(urdf, name=name)
@@ -88,6 +91,16 @@ def test_local_inertia_positive(case):
     q, _, _ = _states(plant, 2)
     lam = min(np.linalg.eigvalsh(plant.mass_matrix(qb))[0] for qb in q)
     assert dec.local.mass_local(q).min() >= lam * (1 - 1e-12)
+
+
+def test_local_inertia_is_constant_and_local_coriolis_zero(case):
+    """In a kinematic tree the subtree driven by joint i moves rigidly about / along axis i,
+    so M_ii does not depend on q_i: M_i is a constant and C_i = 1/2 dM_i/dq_i qd_i = 0."""
+    plant, dec = case
+    for sub in dec.subsystems:
+        scale = abs(sub.mass.coefficients[0])
+        assert np.abs(sub.mass.coefficients[1:]).max() <= RTOL * scale
+        assert np.abs(sub.coriolis.coefficients).max() <= RTOL * scale
 
 
 def test_local_coriolis_is_christoffel(case):

@@ -21,6 +21,10 @@ accelerations set to zero and the other prismatic joints held at their nominal v
 For configuration a of the paper this gives M_1 = 0.6066, C_1 = 0, G_1 = -17.64 sin q1
 and leaves 0.36 cos(q2) qdd_1 and -5.88 sin(q1 + q2) in Z_1, the reading of eq. (3).
 
+In any kinematic tree the subtree driven by joint i moves rigidly about (along) axis i,
+so M_ii(q) does not depend on q_i: with either split M_i is a constant and C_i = 0. They
+are still computed in general form, and ``modarm verify`` checks the Christoffel relation.
+
 ``FROZEN``: the same expressions with every other joint frozen at a nominal pose
 (``nominal``, default zero clipped into the joint limits) instead of averaged.
 
