@@ -132,13 +132,15 @@ def test_end_effector_paths_are_the_tool_frame_along_q_and_q_ref(paper_b):  # no
     assert set(lines) == {"actual", "desired"}
     data = paper_b.model.createData()
     returned = {"actual": replay.actual_path, "desired": replay.desired_path}
+    np.testing.assert_allclose(np.diff(replay.path_times), 1.0 / 120.0, atol=1e-12)
     for name, q in (("actual", motion.q), ("desired", motion.q_ref)):
         array = lines[name]["object"]["geometries"][0]["data"]["attributes"]["position"]["array"]
         drawn = np.frombuffer(array.data, dtype=np.float32).reshape(-1, 3)
-        assert drawn.shape == (len(motion.t), 3)
+        assert drawn.shape == (len(replay.path_times), 3)
         np.testing.assert_allclose(drawn, returned[name].T, atol=1e-6)
-        for k in (0, 50, len(motion.t) - 1):
-            pin.framesForwardKinematics(paper_b.model, data, q[k])
+        for k in (0, 50, len(replay.path_times) - 1):
+            qk = [np.interp(replay.path_times[k], motion.t, q[:, j]) for j in range(q.shape[1])]
+            pin.framesForwardKinematics(paper_b.model, data, np.array(qk))
             np.testing.assert_allclose(drawn[k], data.oMf[fid].translation, atol=1e-6)
     # The ghost leads the robot by 0.2 s, so the two paths differ.
     assert np.abs(replay.actual_path - replay.desired_path).max() > 0.01

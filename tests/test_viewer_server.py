@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import base64
+import contextlib
 import ipaddress
 import re
 import socket
+import subprocess
+import sys
 
 import psutil
 import pytest
@@ -17,6 +20,14 @@ from modarm.viewer.html import build_scene
 from modarm.viewer.server import MeshcatServer, connect
 
 _BLOB = re.compile(r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]*)"\)')
+
+
+def gone(pid: int) -> bool:
+    """The process has exited (a zombie awaiting its reaper counts as exited)."""
+    try:
+        return psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
+    except psutil.NoSuchProcess:
+        return True
 
 
 def listening_sockets(pid: int) -> list[tuple[str, int]]:
@@ -66,7 +77,7 @@ def test_close_kills_the_server_process():
     server.close()
     server.close()  # idempotent
     assert not server.running
-    assert not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
+    assert gone(pid)
 
 
 def test_connect_to_silent_url_raises_viewer_error():
@@ -95,3 +106,26 @@ def test_reused_server_drops_stale_animation_and_geometry(meshcat_server, paper_
     drawn = {c["path"] for c in second if c["type"] == "set_object"}
     expected = {f"/meshcat/modarm/robot/visuals/{g.name}" for g in ur5.visual_model.geometryObjects}
     assert {p for p in drawn if p.startswith("/meshcat/modarm")} == expected
+
+
+_STARTER = """
+import sys, time
+from modarm.viewer.server import MeshcatServer
+server = MeshcatServer.start()
+print(server.pid, flush=True)
+time.sleep(600)
+"""
+
+
+def test_server_does_not_outlive_a_killed_parent():
+    parent = subprocess.Popen([sys.executable, "-c", _STARTER], stdout=subprocess.PIPE, text=True)
+    try:
+        server_pid = int(parent.stdout.readline())
+        assert psutil.Process(server_pid).ppid() == parent.pid
+    finally:
+        parent.kill()  # SIGKILL: no atexit, no finally in the parent
+        parent.wait()
+        parent.stdout.close()
+    with contextlib.suppress(psutil.NoSuchProcess):  # SIGTERMed by the kernel, then reaped
+        psutil.Process(server_pid).wait(timeout=20)
+    assert gone(server_pid)

@@ -10,13 +10,31 @@ lines, like ``meshcat-server``, then serves until killed.
 
 from __future__ import annotations
 
+import argparse
 import contextlib
+import os
+import signal
 import sys
 
 import tornado.web
 from meshcat.servers import zmqserver
 
 LOOPBACK = "127.0.0.1"
+_PR_SET_PDEATHSIG = 1
+
+
+def die_with_parent(parent_pid: int) -> None:
+    """Have Linux SIGTERM this process when ``parent_pid`` (the starter) dies.
+
+    If the starter is already gone (we were re-parented before the call), exit.
+    """
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    if os.getppid() != parent_pid:
+        sys.exit(0)
 
 
 class _LoopbackApplication(tornado.web.Application):
@@ -45,8 +63,14 @@ class LoopbackBridge(zmqserver.ZMQWebSocketBridge):
         )
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
     """Start the bridge, announce its URLs on stdout and serve forever."""
+    parser = argparse.ArgumentParser(prog="python -m modarm.viewer._bridge")
+    parser.add_argument("--parent-pid", type=int, help="exit when this process dies")
+    args = parser.parse_args(argv)
+    if args.parent_pid is not None:
+        die_with_parent(args.parent_pid)
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(0))
     bridge = LoopbackBridge()
     print(f"zmq_url={bridge.zmq_url}", flush=True)
     print(f"web_url={bridge.web_url}", flush=True)

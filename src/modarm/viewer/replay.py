@@ -144,6 +144,7 @@ class Replay:
         ghost: the translucent reference robot, or ``None`` without ``q_ref``.
         frames: the resampled trajectory the animation was built from.
         fps: animation frames per second [1/s].
+        path_times: (K,) times of the path points [s] (``path_rate`` per second).
         actual_path: (3, K) end-effector positions along ``q`` [m].
         desired_path: (3, K) end-effector positions along ``q_ref`` [m], or ``None``.
         animation: the Meshcat animation that was sent.
@@ -153,6 +154,7 @@ class Replay:
     ghost: RobotScene | None
     frames: Trajectory
     fps: float
+    path_times: np.ndarray
     actual_path: np.ndarray
     desired_path: np.ndarray | None
     animation: Animation
@@ -211,6 +213,7 @@ def draw_replay(
     trajectory: Trajectory,
     *,
     fps: float = 30.0,
+    path_rate: float = 120.0,
     options: SceneOptions | None = None,
     play: bool = True,
 ) -> Replay:
@@ -221,6 +224,8 @@ def draw_replay(
         robot: the robot (``model``, ``visual_model``, ``instances``, ``tool_frame``).
         trajectory: the motion; ``trajectory.n`` must equal ``robot.model.nq``.
         fps: animation frame rate [1/s].
+        path_rate: points per second of the end-effector paths [1/s] (a 20 s run
+            recorded at 10 kHz is drawn with 2400 points, not 200 000).
         options: frames and joint axes on the actual robot.
         play: start playing at once. meshcat 0.3.2 only evaluates an animation
             that has been played, so with ``False`` the timeline scrubs only after
@@ -242,17 +247,18 @@ def draw_replay(
         ghost = draw_robot(vis, robot, name="ghost", color=GHOST_COLOR)
         pairs.append((ghost, frames.q_ref))
     fid = tool_frame_id(robot)
-    actual_path = tool_positions(robot.model, fid, trajectory.q)
+    path_samples = trajectory.resample(path_rate)
+    actual_path = tool_positions(robot.model, fid, path_samples.q)
     _draw_path(vis, "actual", actual_path, ACTUAL_PATH_COLOR)
     desired_path = None
-    if trajectory.q_ref is not None:
-        desired_path = tool_positions(robot.model, fid, trajectory.q_ref)
+    if path_samples.q_ref is not None:
+        desired_path = tool_positions(robot.model, fid, path_samples.q_ref)
         _draw_path(vis, "desired", desired_path, DESIRED_PATH_COLOR)
     for scene, configurations in pairs:
         scene.display(configurations[0])
     anim = build_animation(pairs, fps, vis)
     vis.set_animation(anim, play=play, repetitions=1)
-    return Replay(actual, ghost, frames, fps, actual_path, desired_path, anim)
+    return Replay(actual, ghost, frames, fps, path_samples.t, actual_path, desired_path, anim)
 
 
 def _draw_path(vis: meshcat.Visualizer, name: str, points: np.ndarray, color: int) -> None:

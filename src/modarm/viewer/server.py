@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
 import re
-import signal
 import subprocess
 import sys
 import threading
@@ -29,16 +29,6 @@ ROOT = "modarm"
 
 _ZMQ_URL = re.compile(r"^zmq_url=(tcp://\S+)$")
 _WEB_URL = re.compile(r"^web_url=(http://\S+)$")
-_PR_SET_PDEATHSIG = 1
-
-
-def _die_with_parent() -> None:  # pragma: no cover - runs in the child before exec
-    """Ask Linux to SIGTERM the server when the process that started it dies."""
-    if sys.platform.startswith("linux"):
-        import ctypes
-
-        with contextlib.suppress(OSError, AttributeError):
-            ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 @dataclass(frozen=True)
@@ -74,6 +64,10 @@ class MeshcatServer:
     def start(cls, timeout: float = 30.0) -> MeshcatServer:
         """Start ``python -m modarm.viewer._bridge`` and wait for its URLs.
 
+        The server asks Linux to terminate it when the thread that started it
+        ends (``PR_SET_PDEATHSIG``), so a crashed or killed parent leaves no
+        orphan; start it from a thread that lives as long as you need it.
+
         Args:
             timeout: how long to wait for the server to announce itself [s].
 
@@ -81,11 +75,10 @@ class MeshcatServer:
             ViewerError: the process exited or stayed silent for ``timeout``.
         """
         process = subprocess.Popen(
-            [sys.executable, "-u", "-m", "modarm.viewer._bridge"],
+            [sys.executable, "-u", "-m", "modarm.viewer._bridge", "--parent-pid", str(os.getpid())],
             stdin=subprocess.DEVNULL,
             stdout=subprocess.PIPE,
             stderr=subprocess.DEVNULL,
-            preexec_fn=_die_with_parent,
             text=True,
         )
         lines: list[str] = []
