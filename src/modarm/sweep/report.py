@@ -86,12 +86,9 @@ def format_table(summary: list[SummaryRow], *, tolerance: float = DEFAULT_TOLERA
 def plot_error_histogram(rows: list[RunRow], path: str | Path) -> Path:
     """Histogram (log-spaced bins) of the max tracking error after settling, per controller.
 
-    Writes a PNG with the matplotlib Agg backend and returns its path.
+    Writes a PNG (matplotlib ``Figure`` rendered by Agg, no pyplot state) and returns its path.
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure  # no pyplot: rendered by the Agg canvas, headless
 
     path = Path(path)
     by_ctrl: dict[str, np.ndarray] = {}
@@ -109,8 +106,8 @@ def plot_error_histogram(rows: list[RunRow], path: str | Path) -> Path:
         ax.legend()
     ax.set_xlabel("max |q - q_ref| after settling [rad]")
     ax.set_ylabel("runs")
-    n_asm = len({r.key for r in rows})
-    ax.set_title(f"Tracking error over the sweep ({n_asm} runs)")
+    n_runs = len(rows)
+    ax.set_title(f"Tracking error over the sweep ({n_runs} runs)")
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
     return path
