@@ -156,3 +156,17 @@ def test_mujoco_missing_is_a_clear_error(monkeypatch):
     q = np.zeros((1, 2))
     with pytest.raises(ModarmError, match="pip install mujoco"):
         compare_with_mujoco(robot.plant, robot.urdf, q, q)
+
+
+def test_cli_panda_against_mujoco(tmp_path, capsys):
+    """7-DOF Panda of example-robot-data by name; its locked finger joints exist only in
+    MuJoCo and are held at zero there."""
+    pytest.importorskip("mujoco")
+    out = tmp_path / "panda.json"
+    assert (
+        main(["verify", "panda", "--against", "mujoco", "--samples", "16", "--json", str(out)]) == 0
+    )
+    rows = {c["check"]: c for c in json.loads(out.read_text())["checks"]}
+    assert rows["mujoco_mass_matrix"]["value"] <= 1e-9
+    assert rows["mujoco_bias"]["value"] <= 1e-9
+    assert "panda" in capsys.readouterr().out

@@ -426,6 +426,10 @@ def compare_with_mujoco(
 ) -> tuple[float, float]:
     """max |M - M_mujoco| and max |C qd + G - qfrc_bias| over the states (B, n).
 
+    Joints are matched by name. MuJoCo joints the plant does not have (joints locked at
+    zero in the Pinocchio model) are held at q = 0, qd = 0; the plant's block of M and its
+    rows of the bias are compared.
+
     Raises:
         ModarmError: mujoco is not installed.
         VerificationError: MuJoCo rejects the URDF or lacks one of the plant's joints.
@@ -450,8 +454,8 @@ def compare_with_mujoco(
             )
         qadr.append(int(model.jnt_qposadr[jid]))
         vadr.append(int(model.jnt_dofadr[jid]))
-    if model.nv != plant.n:
-        raise VerificationError(f"MuJoCo model has nv = {model.nv}, the plant n = {plant.n}")
+    # joints MuJoCo has but the plant does not (locked in the Pinocchio model, as the fingers
+    # of the example-robot-data Panda) stay at q = 0, qd = 0
     model.opt.gravity[:] = plant.gravity
     model.dof_armature[vadr] = np.asarray(plant.model.armature, dtype=float)
     data = mujoco.MjData(model)

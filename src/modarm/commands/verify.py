@@ -14,7 +14,11 @@ HELP = "check the subsystem split of eq. (2)-(5) of an assembly (or URDF) numeri
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", help="assembly file (.yaml) or fixed-base URDF (.urdf)")
+    parser.add_argument(
+        "file",
+        help="assembly file (.yaml), fixed-base URDF (.urdf) or an "
+        "example-robot-data arm (ur5, panda)",
+    )
     parser.add_argument("--json", metavar="OUT", help="also write the table as JSON to OUT")
     parser.add_argument(
         "--against",
@@ -35,12 +39,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def load_target(path: Path):
-    """(plant, urdf text, name) of an assembly file or of a URDF file (Pinocchio only: the
-    URDF's meshes are not needed; gravity -9.81 m/s^2 along z)."""
+    """(plant, urdf text, name) of an assembly file, of a URDF file (Pinocchio only: the
+    URDF's meshes are not needed; gravity -9.81 m/s^2 along z) or of an example-robot-data
+    arm named in :data:`modarm.example_robots.CATALOGUE` ("ur5", "panda")."""
     if path.suffix.lower() != ".urdf":
+        from modarm.example_robots import CATALOGUE, load_example_robot
         from modarm.robot import load_robot
 
-        robot = load_robot(path)
+        if not path.exists() and str(path) in CATALOGUE:
+            robot = load_example_robot(str(path))
+        else:
+            robot = load_robot(path)
         return robot.plant, robot.urdf, robot.name
     from modarm.errors import VerificationError
     from modarm.plant import Plant
