@@ -104,7 +104,8 @@ def _tasks(args: argparse.Namespace) -> list:
         f"{len(assemblies)} assemblies ({dofs[0]} to {dofs[-1]} DOF) from inventory "
         f"'{inventory.name}', {len(kinds)} controller(s): {len(assemblies) * len(kinds)} runs"
     )
-    return [RunTask(a.name, a.dof, a.spec_yaml, p) for a in assemblies for p in params]
+    # every assembly with the paper controller first, then the baselines
+    return [RunTask(a.name, a.dof, a.spec_yaml, p) for p in params for a in assemblies]
 
 
 def _report(db: Path, plot: str | None, tolerance: float) -> None:
