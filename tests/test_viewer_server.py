@@ -10,6 +10,7 @@ import socket
 import subprocess
 import sys
 
+import meshcat.geometry
 import psutil
 import pytest
 import umsgpack
@@ -92,11 +93,13 @@ def test_connect_to_silent_url_raises_viewer_error():
 
 def test_reused_server_drops_stale_animation_and_geometry(meshcat_server, paper_b, ur5):  # noqa: F811
     vis = meshcat_server.visualizer()
+    vis["/meshcat/other_tool/box"].set_object(meshcat.geometry.Box([0.1, 0.1, 0.1]))
     build_scene(vis, paper_b, synthetic_motion())
     first = scene_commands(vis)
     animations = [c for c in first if c["type"] == "set_animation"]
     assert len(animations) == 1 and len(animations[0]["animations"]) > 0
     assert any(c["path"].startswith("/meshcat/modarm/ghost/") for c in first)
+    assert any(c["path"] == "/meshcat/other_tool/box" for c in first)
 
     vis = meshcat_server.visualizer()  # a new client on the same server
     build_scene(vis, ur5, None)
@@ -105,7 +108,7 @@ def test_reused_server_drops_stale_animation_and_geometry(meshcat_server, paper_
     assert all(len(c["animations"]) == 0 for c in animations), "a stale animation survived"
     drawn = {c["path"] for c in second if c["type"] == "set_object"}
     expected = {f"/meshcat/modarm/robot/visuals/{g.name}" for g in ur5.visual_model.geometryObjects}
-    assert {p for p in drawn if p.startswith("/meshcat/modarm")} == expected
+    assert {p for p in drawn if p.startswith("/meshcat/")} == expected
 
 
 _STARTER = """

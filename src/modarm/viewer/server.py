@@ -178,11 +178,14 @@ def _request_socket(context: zmq.Context, zmq_url: str, timeout: float) -> zmq.S
 
 
 def clear_scene(vis: meshcat.Visualizer) -> None:
-    """Remove modarm's geometry and the animation a reused server still holds.
+    """Remove all geometry and the animation a reused server still holds.
 
-    meshcat keeps the last ``set_animation`` on the root of its scene tree and
-    replays it to every browser that connects; replacing it with an empty
-    animation removes it from the server and stops it in connected browsers.
+    Everything drawn lives under ``/meshcat`` (modarm's own drawings under
+    ``/meshcat/modarm``, other tools' elsewhere below it); deleting that node
+    leaves only meshcat's defaults (grid, axes, lights, camera). meshcat keeps
+    the last ``set_animation`` at the root of its scene tree and replays it to
+    every browser that connects; replacing it with an empty animation removes it
+    from the server and stops it in connected browsers.
     """
-    vis[ROOT].delete()
+    vis["/meshcat"].delete()
     vis.set_animation(Animation(), play=False)
