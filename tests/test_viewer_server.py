@@ -93,8 +93,8 @@ def test_connect_to_silent_url_raises_viewer_error():
 
 def test_reused_server_drops_stale_animation_and_geometry(meshcat_server, paper_b, ur5):  # noqa: F811
     vis = meshcat_server.visualizer()
-    vis["/meshcat/other_tool/box"].set_object(meshcat.geometry.Box([0.1, 0.1, 0.1]))
     build_scene(vis, paper_b, synthetic_motion())
+    vis["/meshcat/other_tool/box"].set_object(meshcat.geometry.Box([0.1, 0.1, 0.1]))
     first = scene_commands(vis)
     animations = [c for c in first if c["type"] == "set_animation"]
     assert len(animations) == 1 and len(animations[0]["animations"]) > 0
