@@ -14,13 +14,8 @@ from viewer_fixtures import (  # noqa: F401 - fixtures
 )
 
 from modarm.errors import ResultsFormatError, ViewerError
-from modarm.viewer.html import (
-    as_trajectory,
-    build_scene,
-    export_html,
-    live_static_html,
-    viewer_javascript,
-)
+from modarm.viewer.html import export_html, live_static_html, viewer_javascript
+from modarm.viewer.show import as_trajectory, build_scene
 
 
 def test_export_is_self_contained_and_holds_robot_ghost_paths_and_animation(paper_b, tmp_path):  # noqa: F811

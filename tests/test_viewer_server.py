@@ -17,8 +17,8 @@ import umsgpack
 from viewer_fixtures import meshcat_server, paper_b, synthetic_motion, ur5  # noqa: F401
 
 from modarm.errors import ViewerError
-from modarm.viewer.html import build_scene
 from modarm.viewer.server import MeshcatServer, connect
+from modarm.viewer.show import build_scene
 
 _BLOB = re.compile(r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]*)"\)')
 

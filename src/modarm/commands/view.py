@@ -69,9 +69,10 @@ def _interrupt_on_sigterm() -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``modarm view``; returns the exit code."""
-    from modarm.viewer.html import as_trajectory, build_scene, export_html
+    from modarm.viewer.html import export_html
     from modarm.viewer.scene import SceneOptions
     from modarm.viewer.server import MeshcatServer, connect
+    from modarm.viewer.show import as_trajectory, build_scene
 
     robot = _load(args.file)
     results = as_trajectory(args.results) if args.results is not None else None
