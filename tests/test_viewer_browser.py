@@ -20,12 +20,14 @@ from browser_util import (
 from viewer_fixtures import (  # noqa: F401 - fixtures
     chromium,
     live_view_paper_b,
+    meshcat_server,
     paper_b,
     synthetic_motion,
 )
 
 from modarm.viewer.html import export_html
 from modarm.viewer.scene import instance_colors
+from modarm.viewer.show import build_scene
 
 pytestmark = [pytest.mark.browser, requires_chromium]
 
@@ -103,3 +105,17 @@ def _geometry_translation(robot, motion, tau, geometry):
     pin.forwardKinematics(robot.model, data, q)
     pin.updateGeometryPlacements(robot.model, data, robot.visual_model, gdata)
     return gdata.oMg[robot.visual_model.getGeometryId(geometry)].translation
+
+
+def test_browser_on_a_reused_server_sees_no_stale_replay(meshcat_server, chromium, paper_b):  # noqa: F811
+    vis = meshcat_server.visualizer()
+    build_scene(vis, paper_b, synthetic_motion())  # a replay: robot, ghost, animation
+    build_scene(meshcat_server.visualizer(), paper_b, None)  # then the robot at rest
+    page = chromium.new_page()
+    page.goto(meshcat_server.address.web_url)
+    n_geoms = paper_b.visual_model.ngeoms
+    page.wait_for_function(f"({MESH_COUNT_JS})() >= {n_geoms}", timeout=30_000)
+    stable_screenshot(page)
+    assert page.evaluate(MESH_COUNT_JS) == n_geoms  # no ghost
+    assert page.evaluate("viewer.animator.actions.length") == 0
+    assert page.evaluate("viewer.animator.duration") == 0
