@@ -156,6 +156,38 @@ def test_failing_runs_are_recorded_and_do_not_stop_the_sweep(tmp_path, assemblie
         assert store.count() == 8
 
 
+def crash_or_pd(task):
+    """Kill the worker process outright for runs named '*_crash', else the PD run."""
+    if task.assembly.endswith("_crash"):
+        os._exit(3)
+    return pd_work(task)
+
+
+def test_a_run_that_kills_its_worker_every_time_is_recorded_as_killed(tmp_path, assemblies):
+    import cloudpickle
+    import dask
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])  # workers cannot import tests/
+    good = _tasks(assemblies[:3], QUICK)
+    crash = RunTask(
+        f"{assemblies[3].name}_crash", assemblies[3].dof, assemblies[3].spec_yaml, QUICK
+    )
+    # the scheduler gives up on a run after it has killed allowed-failures + 1 workers
+    with (
+        dask.config.set({"distributed.scheduler.allowed-failures": 0}),
+        connect(None, workers=2) as client,
+        ResultStore(tmp_path / "k.sqlite") as store,
+    ):
+        # alone, so no other run shares a dying worker (Dask counts those as suspicious too)
+        out = run_sweep([crash], crash_or_pd, store, client)
+        assert (out.recorded, out.done, out.failed) == (1, 0, 1)
+        row = {r.key: r for r in store.rows()}[crash.key]
+        assert row.status is RunStatus.FAILED and row.error.startswith("KilledWorker")
+        # the cluster has replaced the dead workers and the sweep goes on
+        out = run_sweep([*good, crash], crash_or_pd, store, client)
+        assert (out.skipped, out.recorded, out.done) == (1, 3, 3)
+
+
 def test_execute_run_turns_an_exception_into_a_failed_result(assemblies):
     task = _tasks(assemblies[:1], QUICK)[0]
     broken = RunTask(task.assembly, task.dof, "chain: [", QUICK)

@@ -26,6 +26,7 @@ RunMetrics`` (a module-level function or a :func:`functools.partial` of one).
 
 from __future__ import annotations
 
+import asyncio
 import os
 import socket
 import time
@@ -200,7 +201,10 @@ def run_sweep(
         if future.status == "finished":
             result = future.result()
         else:  # the run never returned: KilledWorker, cancelled, unpicklable result ...
-            err = future.exception()
+            try:
+                err = future.exception()
+            except (Exception, asyncio.CancelledError) as exc:  # a cancelled future raises here
+                err = exc
             result = RunResult(
                 key=task.key,
                 status=RunStatus.FAILED,
