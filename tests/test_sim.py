@@ -135,6 +135,7 @@ def test_results_roundtrip_and_record(paper_a, tmp_path):
 
 def test_fast_backend_unavailable_is_a_clear_error(paper_a, monkeypatch):
     monkeypatch.setattr(backend_mod, "_FAST", None)
+    monkeypatch.setattr(backend_mod, "_TRIED_IMPORT", True)
     ctrl = DecentralizedController(paper_reference_a())
     with pytest.raises(SimulationError, match="FAST is not available.*REFERENCE"):
         simulate(

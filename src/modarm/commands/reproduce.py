@@ -11,6 +11,12 @@ computed torque with K = [4, 10] and with the fair gains), and writes to ``--out
 * ``<config>/hinf.json`` (eq. 44 along the fuzzy run),
 * ``table.md`` and ``table.json``: per configuration and controller, max |e| and RMS e
   over [5, 20] s per joint, |e| at t = 1, 2, 5, 10, 20 s, peak torque.
+
+Steps and backends: the fuzzy controller runs at ``--step`` (default
+:data:`~modarm.sim.config.DEFAULT_STEP`, 5e-5 s) on ``--backend`` (default FAST, the
+numba loop that reproduces the reference to 1e-9 rad; REFERENCE for the plain-Python
+loop); the baselines, which the fast path does not cover and which have no switching
+term, run on the REFERENCE loop at ``--baseline-step`` (default 1e-4 s).
 """
 
 from __future__ import annotations
@@ -26,7 +32,7 @@ from modarm.decomposition import Decomposition
 from modarm.errors import SimulationDivergedError
 from modarm.hinf import hinf_check
 from modarm.results import CHECK_TIMES
-from modarm.sim import Backend, SimulationConfig, simulate
+from modarm.sim import BASELINE_STEP, DEFAULT_STEP, Backend, SimulationConfig, simulate
 from modarm.sim.experiments import COMPARISON, ControllerKind, build_controller, paper_case
 
 NAME = "reproduce"
@@ -37,8 +43,18 @@ CONFIGS = ("paper_a", "paper_b")
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="reproduce", help="output directory")
     parser.add_argument("--duration", type=float, default=20.0, help="[s]")
-    parser.add_argument("--step", type=float, default=1e-4, help="RK4 step [s]")
-    parser.add_argument("--backend", choices=[b.value for b in Backend], default="reference")
+    parser.add_argument(
+        "--step", type=float, default=DEFAULT_STEP, help="RK4 step of the fuzzy runs [s]"
+    )
+    parser.add_argument(
+        "--baseline-step", type=float, default=BASELINE_STEP, help="RK4 step of the baselines [s]"
+    )
+    parser.add_argument(
+        "--backend",
+        choices=[b.value for b in Backend],
+        default="fast",
+        help="integrator of the fuzzy runs (baselines: always reference)",
+    )
     parser.add_argument("--configs", nargs="+", choices=CONFIGS, default=list(CONFIGS))
     parser.add_argument("--fuzzy-only", action="store_true", help="skip the baselines")
 
@@ -78,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     cfg = SimulationConfig(duration=args.duration, step=args.step, backend=Backend(args.backend))
+    cfg_base = SimulationConfig(duration=args.duration, step=args.baseline_step)
     choices = COMPARISON[:1] if args.fuzzy_only else COMPARISON
     rows: list[dict] = []
     failures = 0
@@ -89,12 +106,13 @@ def run(args: argparse.Namespace) -> int:
             ctrl = build_controller(choice, case)
             start = time.perf_counter()
             try:
+                run_cfg = cfg if choice.kind is ControllerKind.FUZZY else cfg_base
                 res = simulate(
                     case.robot.plant,
                     ctrl,
                     case.q0,
                     case.qd0,
-                    cfg,
+                    run_cfg,
                     robot=case.robot,
                     extra={"case": name, "label": choice.label},
                 )

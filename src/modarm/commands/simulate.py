@@ -10,7 +10,7 @@ import numpy as np
 
 from modarm.control import ControllerParams, GainSet, RobustModification
 from modarm.errors import ModarmError, TrajectoryError
-from modarm.sim import Backend, ControlMode, SimulationConfig
+from modarm.sim import DEFAULT_STEP, Backend, ControlMode, SimulationConfig
 from modarm.sim.experiments import (
     PAPER_Q0,
     Case,
@@ -44,7 +44,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="baseline gains: paper K = [4, 10] or fair (~254, 135)",
     )
     parser.add_argument("--duration", type=float, default=20.0, help="[s]")
-    parser.add_argument("--step", type=float, default=1e-4, help="RK4 step [s]")
+    parser.add_argument("--step", type=float, default=DEFAULT_STEP, help="RK4 step [s]")
     parser.add_argument(
         "--trajectory",
         choices=_enum_names(ReferenceKind),

@@ -63,8 +63,12 @@ class RobustModification:
 
     @classmethod
     def recommended(cls) -> RobustModification:
-        """The modification used in the drift study: g_hat >= 0.2 and a dead zone of 0.01."""
-        return cls(g_min=0.2, dead_zone=0.01)
+        """The modification of the drift study (bench/drift.py): g_hat >= 0.5, |s| dead zone 0.02.
+
+        With it both paper configurations stay on the trajectory for 100 s at
+        h = 1e-4 s and 5e-5 s, where the paper's laws leave it (see bench/drift.py).
+        """
+        return cls(g_min=0.5, dead_zone=0.02)
 
     def to_dict(self) -> dict:
         return {"g_min": self.g_min, "dead_zone": self.dead_zone, "sigma": self.sigma}

@@ -16,11 +16,14 @@ for controllers it does not support; :func:`modarm.sim.simulate` then reports it
 
 from __future__ import annotations
 
+import contextlib
+import importlib
 from collections.abc import Callable
 
 from modarm.errors import SimulationError
 
 _FAST: Callable | None = None
+_TRIED_IMPORT = False
 
 
 def register_fast_backend(loop: Callable) -> None:
@@ -32,9 +35,17 @@ def register_fast_backend(loop: Callable) -> None:
 def fast_backend() -> Callable:
     """The registered FAST loop.
 
+    If none is registered yet, :mod:`modarm.fast` (which registers itself on import)
+    is imported once.
+
     Raises:
-        SimulationError: no fast backend has been registered yet.
+        SimulationError: no fast backend is available.
     """
+    global _TRIED_IMPORT
+    if _FAST is None and not _TRIED_IMPORT:
+        _TRIED_IMPORT = True
+        with contextlib.suppress(ImportError):
+            importlib.import_module("modarm.fast")
     if _FAST is None:
         raise SimulationError(
             "backend FAST is not available: no fast integrator has been registered "

@@ -8,14 +8,24 @@ from dataclasses import dataclass
 
 from modarm.errors import SimulationError
 
-DEFAULT_STEP = 1e-4
-"""Default RK4 step h [s] (10 kHz).
+DEFAULT_STEP = 5e-5
+"""Default RK4 step h [s] (20 kHz) for the fuzzy controller.
 
 The closed loop is stiff: u_ia = -s_i / r_i with r_i = 0.005 gives the error
-dynamics a fast eigenvalue of about 135 x lambda_max(M^-1) / g_hat (~5,000 1/s
-on paper_a), and classic RK4 is stable only for h lambda < 2.8, so h = 1 ms
-diverges while h = 0.1 ms is stable with margin. Halving it to 50 us changes
-max |e| over [5, 20] s by less than 10 % (the step study in the tests).
+dynamics a fast eigenvalue of about 135 x lambda_max(M^-1) / g_hat (~5,000 1/s on
+paper_a), and classic RK4 is stable only for h lambda < 2.8: h = 1 ms diverges at
+once, and h = 2e-4 s leaves the trajectory within 20 s on both paper configurations.
+h = 1e-4 s is stable over 20 s but not converged in the sense of the step study
+(halving it changes max |e| over [5, 20] s of paper_b joint 2 by 1.6e-3 rad, from
+2.6e-3 to 1.0e-3: the sgn term's chattering); halving 5e-5 s to 2.5e-5 s changes every
+joint's max |e| by < 1e-3 rad on both configurations, so 5e-5 s is the step.
+"""
+
+BASELINE_STEP = 1e-4
+"""RK4 step [s] used for the PD and computed-torque baselines in ``modarm reproduce``.
+
+They have no switching term, so their results are smooth in h; their fastest mode
+(the fair PD, Kd = 135 over M) has h lambda < 1 at this step.
 """
 
 

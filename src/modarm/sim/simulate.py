@@ -38,7 +38,8 @@ def simulate(
         plant: the plant of eq. (1) (with the assembly's joint friction).
         controller: any :class:`~modarm.control.base.Controller`.
         q0: initial positions, shape (n,) [rad]. qd0: initial velocities (default 0).
-        config: integrator settings (default: 20 s, RK4 at h = 1e-4 s, reference backend).
+        config: integrator settings (default: 20 s, RK4 at h = DEFAULT_STEP = 5e-5 s,
+            reference backend).
         z0: initial controller state (default ``controller.initial_state()``).
         robot: optional :class:`modarm.robot.Robot`, for the record (name, file, sha256).
         extra: more JSON-serialisable entries for the record.

@@ -1,0 +1,67 @@
+"""The same, unmodified controller on every other shipped assembly and on UR5.
+
+Default suite: 3 s on each (no divergence, the error stays bounded; UR5's shoulder
+carries ~70 N.m of gravity that the switching term takes seconds to absorb).
+Slow: 20 s on each beside the PD and computed-torque baselines, printing the table.
+"""
+
+import numpy as np
+import pytest
+
+from modarm.example_robots import load_example_robot
+from modarm.paths import ASSEMBLIES_DIR
+from modarm.robot import load_robot
+from modarm.sim import BASELINE_STEP, DEFAULT_STEP, Backend, SimulationConfig
+from modarm.sim.experiments import COMPARISON, default_case, run_case
+
+ROBOTS = ("arm3_spatial", "arm4", "arm6_anthropomorphic", "arm7_redundant", "ur5")
+
+
+def _case(name):
+    robot = (
+        load_example_robot(name) if name == "ur5" else load_robot(ASSEMBLIES_DIR / f"{name}.yaml")
+    )
+    return default_case(robot, name)
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_fuzzy_controller_runs_unchanged(name):
+    case = _case(name)
+    assert case.robot.plant.n in (3, 4, 6, 7)
+    res, err = run_case(
+        case, COMPARISON[0], SimulationConfig(duration=3.0, step=DEFAULT_STEP, backend=Backend.FAST)
+    )
+    assert err is None, err
+    e = np.abs(res.e)
+    assert e[0].max() == pytest.approx(0.1, abs=1e-9)
+    assert e[res.t > 2.0].max() < 0.2
+
+
+@pytest.mark.slow
+def test_other_assemblies_20s_beside_baselines():
+    rows = []
+    for name in ROBOTS:
+        case = _case(name)
+        for choice in COMPARISON:
+            fuzzy = choice is COMPARISON[0]
+            cfg = SimulationConfig(
+                duration=20.0,
+                step=DEFAULT_STEP if fuzzy else BASELINE_STEP,
+                backend=Backend.FAST if fuzzy else Backend.REFERENCE,
+            )
+            res, err = run_case(case, choice, cfg)
+            m = res.metrics() if res is not None else None
+            rows.append((name, choice.label, err, m))
+            if fuzzy:
+                assert err is None, err
+                assert max(m["max_abs_e"]) < 0.2
+    for name, label, err, m in rows:
+        print(
+            f"{name:22s} {label:9s} "
+            + (
+                f"diverged: {err}"
+                if err
+                else f"max|e|[5,20] {max(m['max_abs_e']):.3g} rad  RMS {max(m['rms_e']):.3g} rad  "
+                f"peak tau {max(m['peak_tau']):.4g} N.m"
+            )
+        )
