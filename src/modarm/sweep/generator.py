@@ -91,6 +91,7 @@ class _Chains:
         self.dof = {m: library.modules[m].dof for m in self.names}
         self.max_step_dof = max(1, max(self.dof.values()))
         self._built: dict[tuple[Step, ...], GeneratedAssembly | None] = {}
+        self.rejections = 0  # finished chains build_robot refused (so far)
         twists = inventory.twists_deg
         # base mounts: module -> [Step]
         self.base: dict[str, list[Step]] = {}
@@ -165,18 +166,19 @@ class _Chains:
         from modarm.robot import build_robot
 
         key = tuple(chain)
-        if key in self._built:
-            return self._built[key]
-        spec = self.spec(chain)
-        try:
-            robot = build_robot(spec, library=self.lib)
-        except AssemblyError:
-            self._built[key] = None
-            return None
-        built = GeneratedAssembly(
-            spec=spec, spec_yaml=dump_assembly(spec), dof=robot.plant.n, steps=key
-        )
-        self._built[key] = built
+        if key not in self._built:
+            spec = self.spec(chain)
+            try:
+                robot = build_robot(spec, library=self.lib)
+            except AssemblyError:
+                self._built[key] = None
+            else:
+                self._built[key] = GeneratedAssembly(
+                    spec=spec, spec_yaml=dump_assembly(spec), dof=robot.plant.n, steps=key
+                )
+        built = self._built[key]
+        if built is None:
+            self.rejections += 1
         return built
 
     def can_reach(self, chain: list[Step], dof: int, counts: dict[str, int], lo: int) -> bool:
@@ -207,6 +209,7 @@ def _search(
     key = _state(chain, dof, counts)
     if key in dead:
         return None
+    rejections = ch.rejections
     groups = {
         m: steps
         for m, steps in ch.options(chain).items()
@@ -217,13 +220,11 @@ def _search(
     if dof == target and chain:  # "stop" first with probability 1/2, else at a random place
         pos = 0 if rng.random() < STOP_PROBABILITY else int(rng.integers(len(order) + 1))
         order.insert(pos, _STOP)
-    leaf_rejected = False
     for label in order:
         if label == _STOP:
             built = ch.build(chain)
             if built is not None:
                 return built
-            leaf_rejected = True
             continue
         if len(chain) >= ch.inv.max_modules:
             continue
@@ -240,7 +241,9 @@ def _search(
             counts[label] += 1
             if found is not None:
                 return found
-    if not leaf_rejected:
+    # the state is dead for any prefix only if no finished chain below it was refused by
+    # build_robot (a refusal depends on the whole chain, not only on the state)
+    if ch.rejections == rejections:
         dead.add(key)
     return None
 
@@ -255,7 +258,8 @@ def _no_assembly_error(inv: Inventory, ch: _Chains) -> SweepConfigError:
         f"inventory '{inv.name}' can make no valid serial assembly with "
         f"{inv.dof_min} to {inv.dof_max} DOF in at most {inv.max_modules} modules "
         f"(twists {list(inv.twists_deg)}): no chain of these modules mates "
-        "(connector type, size, gender and twist must match):\n  " + "\n  ".join(lines),
+        "(connector type, size, gender and twist must match, and build_robot must accept "
+        "the chain):\n  " + "\n  ".join(lines),
         source=str(inv.source) if inv.source else None,
     )
 
