@@ -171,3 +171,28 @@ def test_missing_inventory_file(tmp_path):
 def test_count_must_be_positive(inventory, library):
     with pytest.raises(SweepConfigError, match="--count"):
         generate_assemblies(inventory, 0, seed=0, library=library)
+
+
+def test_same_seed_same_assemblies_in_another_process(inventory, library):
+    import hashlib
+    import os
+    import subprocess
+    import sys
+
+    here = generate_assemblies(inventory, 15, seed=5, library=library)
+    digest = hashlib.sha256("".join(a.spec_yaml for a in here).encode()).hexdigest()
+    script = (
+        "import hashlib, sys; from modarm.sweep.inventory import load_inventory;"
+        "from modarm.sweep.generator import generate_assemblies;"
+        "a = generate_assemblies(load_inventory(sys.argv[1]), 15, seed=5);"
+        "print(hashlib.sha256(''.join(x.spec_yaml for x in a).encode()).hexdigest())"
+    )
+    env = {**os.environ, "PYTHONHASHSEED": "12345"}  # another str-hash order
+    out = subprocess.run(
+        [sys.executable, "-c", script, str(DEFAULT)],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=env,
+    )
+    assert out.stdout.strip() == digest
