@@ -20,7 +20,7 @@ import pinocchio as pin
 from modarm.errors import DimensionError, SimulationDivergedError
 from modarm.fast import kernels as K
 from modarm.fast.layout import Packed
-from modarm.fast.loop import CHUNK
+from modarm.fast.loop import CHUNK, step_grid
 
 BatchRefGrid = Callable[[np.ndarray], np.ndarray]
 """Vectorised reference: times (G,) [s] -> (G, 3n) shared, or (B, G, 3n) one per run."""
@@ -63,15 +63,13 @@ class BatchLoop:
         self.num_threads = max(1, int(num_threads))
         n, ns = packed.n, packed.ns
         self.pool = pin.ModelPool(model, max(self.num_threads, 1))
-        self.X = np.zeros((batch, ns))
-        self.Y = np.zeros((batch, ns))
-        self.K = np.zeros((4, batch, ns))
+        self.WB = np.zeros((batch, 9, max(ns, packed.scratch)))
+        self.X = self.WB[:, 0, :ns]  # (B, ns) view of the states
         self.Q = np.zeros((batch, n))
         self.V = np.zeros((batch, n))
         self.T = np.zeros((batch, n))
         self.U = np.zeros((batch, n))
         self.A = np.zeros((batch, n))
-        self.SC = np.zeros((batch, max(packed.scratch, 1)))
         # Fortran (n, B) views for abaInParallel: the transposes of the C (B, n) buffers
         self.Qf, self.Vf, self.Tf, self.Af = self.Q.T, self.V.T, self.T.T, self.A.T
 
@@ -79,15 +77,23 @@ class BatchLoop:
         """A = ABA(Q, V, T) for all runs, in place."""
         pin.abaInParallel(self.num_threads, self.pool, self.Qf, self.Vf, self.Tf, self.Af)
 
-    def run(self, x0: np.ndarray, reference: BatchRefGrid, step: float, n_steps: int, *,
-            fpar: np.ndarray | None = None, t0: float = 0.0, save_every: int = 1) -> BatchResult:  # fmt: skip
+    def run(
+        self,
+        x0: np.ndarray,
+        reference: BatchRefGrid,
+        step: float,
+        n_steps: int,
+        *,
+        fpar: np.ndarray | None = None,
+        save_every: int = 1,
+    ) -> BatchResult:
         """Integrate all B runs for ``n_steps`` RK4 steps of ``step`` [s].
 
         Args:
             x0: initial states, shape (B, 2n + nz).
             reference: see :data:`BatchRefGrid`.
             fpar: per-run float parameters, shape (B, NF) (default: the packed ones, shared).
-            save_every: keep every k-th step.
+            save_every: keep every k-th step (times k h, k = 0, save_every, ...).
 
         Raises:
             SimulationDivergedError: a state or torque became non-finite (names the run).
@@ -110,46 +116,46 @@ class BatchLoop:
         xs = np.zeros((nb, n_save, ns))
         us = np.zeros((nb, n_save, n))
         st = K.batch_stage
-        args = (self.X, self.Y, self.K)
-        bufs = (p.ipar, self.SC, self.Q, self.V, self.T, self.U)
+        wb = self.WB
+        bufs = (p.ipar, self.Q, self.V, self.T, self.U)
         chunk = save_every * max(1, CHUNK // save_every)
         done = 0
         started = False
         while done < n_steps:
             m = min(chunk, n_steps - done)
-            grid = t0 + (2 * done + np.arange(2 * m + 1)) * (0.5 * h)
-            ref = np.asarray(reference(grid), dtype=float)
+            ref = np.asarray(reference(step_grid(done, m, h)), dtype=float)
             if ref.ndim == 2:
                 ref = ref[None]
             ref = np.ascontiguousarray(ref)
-            if ref.shape[1:] != (2 * m + 1, 3 * n) or ref.shape[0] not in (1, nb):
-                raise DimensionError("reference(t)", f"(1 or {nb}, {2 * m + 1}, {3 * n})",
-                                     ref.shape)  # fmt: skip
+            if ref.shape[1:] != (3 * m + 1, 3 * n) or ref.shape[0] not in (1, nb):
+                raise DimensionError(
+                    "reference(t)", f"(1 or {nb}, {3 * m + 1}, {3 * n})", ref.shape
+                )
             if not started:
-                st(-1, h, 0, self.A, *args, ref, fp, *bufs)
+                st(-1, h, 0, self.A, wb, ref, fp, *bufs)
                 xs[:, 0] = self.X
                 us[:, 0] = self.U
                 started = True
             for kk in range(m):
                 self.plant()
-                st(0, h, 2 * kk + 1, self.A, *args, ref, fp, *bufs)
+                st(0, h, 3 * kk + 1, self.A, wb, ref, fp, *bufs)
                 self.plant()
-                st(1, h, 2 * kk + 1, self.A, *args, ref, fp, *bufs)
+                st(1, h, 3 * kk + 1, self.A, wb, ref, fp, *bufs)
                 self.plant()
-                st(2, h, 2 * kk + 2, self.A, *args, ref, fp, *bufs)
+                st(2, h, 3 * kk + 2, self.A, wb, ref, fp, *bufs)
                 self.plant()
-                st(3, h, 2 * kk + 2, self.A, *args, ref, fp, *bufs)
+                st(3, h, 3 * kk + 3, self.A, wb, ref, fp, *bufs)
                 k = done + kk + 1
                 if k % save_every == 0:
                     xs[:, k // save_every] = self.X
                     us[:, k // save_every] = self.U
-            b, e = K.batch_first_bad(self.X, self.T)
+            b, e = K.batch_first_bad(wb, ns)
             if b >= 0:
                 raise SimulationDivergedError(
                     f"run {b}: non-finite value (state entry {e})",
-                    time=t0 + (done + m) * h, joint=f"run {b}",
-                    quantity="tau" if e >= ns else "x",
+                    time=(done + m) * h, joint=f"run {b}",
+                    quantity="x",
                 )  # fmt: skip
             done += m
-        t = t0 + np.arange(n_save) * (save_every * h)
+        t = np.arange(n_save) * save_every * h
         return BatchResult(t=t, x=xs, u=us, steps=n_steps)

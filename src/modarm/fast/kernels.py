@@ -89,101 +89,103 @@ def _sgn(x):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _grades(x, kind, fpar, o, m, out):
-    """Membership grades of x into out[:m] (Gaussian: up to a common positive factor).
+def _grades(x, kind, F, fr, o, m, W, w0):
+    """Membership grades of x into W[8, w0 : w0 + m] (Gaussian: up to a common factor > 0).
 
     Gaussian sets mu_l = exp(-((x - c_l) / w_l)^2 / 2). For evenly spaced centres with
     equal widths (``uniform``), the grades relative to the nearest set l* follow from
     one exponential: g_{l+1} / g_l = E T_{l - l*} upwards and g_{l-1} / g_l = T_{l* - l} / E
     downwards, with E = exp(delta d*), d* = (x - c_l*) / w, T_j = exp(-delta^2 / 2 - j delta^2).
-    A common factor cancels in the normalised basis. Otherwise one exp per set.
+    The common factor cancels in the normalised basis. Otherwise one exp per set.
     Triangular sets are exact, with shoulders at both ends.
+
+    (Kernels index 2-D arrays with row numbers instead of taking views: every array
+    view costs numba two atomic reference-count updates.)
     """
     if kind == KIND_GAUSSIAN:
         c0 = o + 3 * m
-        if fpar[c0 + 3] != 0.0:
-            iw = fpar[c0 + 1]
-            delta = fpar[c0 + 2]
-            d0 = (x - fpar[c0]) * iw
-            f = d0 / delta + 0.5
+        if F[fr, c0 + 3] != 0.0:
+            iw = F[fr, c0 + 1]
+            delta = F[fr, c0 + 2]
+            f = (x - F[fr, c0]) * iw / delta + 0.5
             ls = 0
             if f >= m - 1:
                 ls = m - 1
             elif f > 1.0:
                 ls = int(f)
-            ds = (x - fpar[o + ls]) * iw
+            ds = (x - F[fr, o + ls]) * iw
             e = math.exp(delta * ds)
             einv = 1.0 / e
-            out[ls] = 1.0
+            W[8, w0 + ls] = 1.0
             g = 1.0
             for j in range(m - 1 - ls):
-                g *= e * fpar[o + 2 * m + j]
-                out[ls + 1 + j] = g
+                g *= e * F[fr, o + 2 * m + j]
+                W[8, w0 + ls + 1 + j] = g
             g = 1.0
             for j in range(ls):
-                g *= einv * fpar[o + 2 * m + j]
-                out[ls - 1 - j] = g
+                g *= einv * F[fr, o + 2 * m + j]
+                W[8, w0 + ls - 1 - j] = g
         else:
             for k in range(m):
-                d = (x - fpar[o + k]) * fpar[o + m + k]
-                out[k] = math.exp(-0.5 * d * d)
+                d = (x - F[fr, o + k]) * F[fr, o + m + k]
+                W[8, w0 + k] = math.exp(-0.5 * d * d)
     else:
         for k in range(m):
-            v = 1.0 - abs(x - fpar[o + k]) * fpar[o + m + k]
-            out[k] = v if v > 0.0 else 0.0
-        if x <= fpar[o]:
-            out[0] = 1.0
-        if x >= fpar[o + m - 1]:
-            out[m - 1] = 1.0
+            v = 1.0 - abs(x - F[fr, o + k]) * F[fr, o + m + k]
+            W[8, w0 + k] = v if v > 0.0 else 0.0
+        if x <= F[fr, o]:
+            W[8, w0] = 1.0
+        if x >= F[fr, o + m - 1]:
+            W[8, w0 + m - 1] = 1.0
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _log_grades(x, fpar, o, m, out):
+def _log_grades(x, F, fr, o, m, W, w0):
     for k in range(m):
-        d = (x - fpar[o + k]) * fpar[o + m + k]
-        out[k] = -0.5 * d * d
+        d = (x - F[fr, o + k]) * F[fr, o + m + k]
+        W[8, w0 + k] = -0.5 * d * d
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _normalise(w, m):
-    """xi = w / sum(w) in place (eq. 10-12); returns False if nothing fired (sum <= 1e-300)."""
+def _normalise(W, w0, m):
+    """xi = w / sum(w) in place (eq. 10-12); False if nothing fired (sum <= 1e-300)."""
     tot = 0.0
     for k in range(m):
-        tot += w[k]
+        tot += W[8, w0 + k]
     if tot > 1e-300:
         inv = 1.0 / tot
         for k in range(m):
-            w[k] = w[k] * inv
+            W[8, w0 + k] = W[8, w0 + k] * inv
         return True
     return False
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _softmax(w, m):
-    top = w[0]
+def _softmax(W, w0, m):
+    top = W[8, w0]
     for k in range(1, m):
-        if w[k] > top:
-            top = w[k]
+        if W[8, w0 + k] > top:
+            top = W[8, w0 + k]
     tot = 0.0
     for k in range(m):
-        v = math.exp(w[k] - top)
-        w[k] = v
+        v = math.exp(W[8, w0 + k] - top)
+        W[8, w0 + k] = v
         tot += v
     inv = 1.0 / tot
     for k in range(m):
-        w[k] = w[k] * inv
+        W[8, w0 + k] = W[8, w0 + k] * inv
 
 
 @njit(cache=True, inline="always")
-def _dot(theta, t0, xi, m):
+def _dot(W, yr, t0, w0, m):
     acc = 0.0
     for k in range(m):
-        acc += theta[t0 + k] * xi[k]
+        acc += W[yr, t0 + k] * W[8, w0 + k]
     return acc
 
 
 @njit(cache=True, error_model="numpy")
-def control(y, ref, fpar, ipar, sc, tau, u, dy):
+def control(W, yr, dr, R, rr, F, fr, ipar):
     """Decentralized controller of all joints at closed-loop state y (eq. 10-14, 26-29).
 
     Same semantics as :meth:`modarm.control.joint.JointController.evaluate`, joint by
@@ -193,13 +195,12 @@ def control(y, ref, fpar, ipar, sc, tau, u, dy):
     :class:`modarm.control.params.RobustModification`.
 
     Args:
-        y: closed-loop state [q (n), qd (n), z (nz)].
-        ref: reference at the same time [y_r (n), yd_r (n), ydd_r (n)] [rad, rad/s, rad/s^2].
-        fpar, ipar: packed parameters (:mod:`modarm.fast.layout`).
-        sc: scratch, length >= m_q + m_qd + m_s + R.
-        tau: out, plant torque u - (damping qd + coulomb sgn(qd)), shape (n,) [N.m].
-        u: out, controller torque (14), shape (n,) [N.m].
-        dy: out, dy[:n] = qd and dy[2n:] = z' (27)-(29); dy[n:2n] is left to the plant.
+        W: work array; reads y = W[yr] = [q (n), qd (n), z (nz)]; writes
+            W[dr, :n] = qd, W[dr, 2n:] = z' (27)-(29) (W[dr, n:2n] is left to the
+            plant), W[6, :n] = tau = u - (damping qd + coulomb sgn(qd)) [N.m],
+            W[7, :n] = u (14) [N.m]; W[8] is scratch (>= m_q + m_qd + m_s + R).
+        R, rr: reference row R[rr] = [y_r (n), yd_r (n), ydd_r (n)] [rad, rad/s, rad/s^2].
+        F, fr: float parameters F[fr] (:mod:`modarm.fast.layout`). ipar: int layout.
     """
     n = ipar[I_N]
     mq = ipar[I_MQ]
@@ -215,105 +216,106 @@ def control(y, ref, fpar, ipar, sc, tau, u, dy):
     of = HEADER + 2 * nr
     og = of + n
     op = og + n
-    xq = sc[0:mq]
-    xqd = sc[mq : mq + mqd]
-    xs = sc[mq + mqd : mq + mqd + ms]
-    xf = sc[mq + mqd + ms : mq + mqd + ms + nr]
+    wq = 0
+    wqd = mq
+    ws = mq + mqd
+    wf = mq + mqd + ms
     z0 = 2 * n
     bq = 3 * mq + 4  # set_block_size
     bqd = 3 * mqd + 4
     for i in range(n):
         b = i * nj
-        q = y[i]
-        qd = y[n + i]
-        e0 = q - ref[i]
-        e1 = qd - ref[n + i]
-        s = fpar[b + F_P12] * e0 + fpar[b + F_P22] * e1
+        q = W[yr, i]
+        qd = W[yr, n + i]
+        e0 = q - R[rr, i]
+        e1 = qd - R[rr, n + i]
+        s = F[fr, b + F_P12] * e0 + F[fr, b + F_P22] * e1
         abs_s = abs(s)
         o_q = b + F_SETS
         o_qd = o_q + bq
         o_s = o_qd + bqd
-        _grades(q, kq, fpar, o_q, mq, xq)
-        _grades(qd, kq, fpar, o_qd, mqd, xqd)
-        _grades(abs_s, ks, fpar, o_s, ms, xs)
+        _grades(q, kq, F, fr, o_q, mq, W, wq)
+        _grades(qd, kq, F, fr, o_qd, mqd, W, wqd)
+        _grades(abs_s, ks, F, fr, o_s, ms, W, ws)
         # xi_f: product inference over the rule base (10)
         for r in range(nr):
-            xf[r] = xq[ipar[ra + r]] * xqd[ipar[rb + r]]
-        if not _normalise(xf, nr):
+            W[8, wf + r] = W[8, wq + ipar[ra + r]] * W[8, wqd + ipar[rb + r]]
+        if not _normalise(W, wf, nr):
             if kq == KIND_GAUSSIAN:
-                _log_grades(q, fpar, o_q, mq, xq)
-                _log_grades(qd, fpar, o_qd, mqd, xqd)
+                _log_grades(q, F, fr, o_q, mq, W, wq)
+                _log_grades(qd, F, fr, o_qd, mqd, W, wqd)
                 for r in range(nr):
-                    xf[r] = xq[ipar[ra + r]] + xqd[ipar[rb + r]]
-                _softmax(xf, nr)
-                _grades(q, kq, fpar, o_q, mq, xq)
+                    W[8, wf + r] = W[8, wq + ipar[ra + r]] + W[8, wqd + ipar[rb + r]]
+                _softmax(W, wf, nr)
+                _grades(q, kq, F, fr, o_q, mq, W, wq)
             else:
                 for r in range(nr):
-                    xf[r] = 0.0
-        if not _normalise(xq, mq):
+                    W[8, wf + r] = 0.0
+        if not _normalise(W, wq, mq):
             if kq == KIND_GAUSSIAN:
-                _log_grades(q, fpar, o_q, mq, xq)
-                _softmax(xq, mq)
+                _log_grades(q, F, fr, o_q, mq, W, wq)
+                _softmax(W, wq, mq)
             else:
                 for k in range(mq):
-                    xq[k] = 0.0
-        if not _normalise(xs, ms):
+                    W[8, wq + k] = 0.0
+        if not _normalise(W, ws, ms):
             if ks == KIND_GAUSSIAN:
-                _log_grades(abs_s, fpar, o_s, ms, xs)
-                _softmax(xs, ms)
+                _log_grades(abs_s, F, fr, o_s, ms, W, ws)
+                _softmax(W, ws, ms)
             else:
                 for k in range(ms):
-                    xs[k] = 0.0
+                    W[8, ws + k] = 0.0
         tf = z0 + ipar[of + i]
         tg = z0 + ipar[og + i]
         tp = z0 + ipar[op + i]
-        f_hat = _dot(y, tf, xf, nr)  # (10)
-        g_hat = _dot(y, tg, xq, mq)  # (11)
-        p_hat = _dot(y, tp, xs, ms)  # (12)
-        u_a = -s / fpar[b + F_R]  # (26)
-        g_min = fpar[b + F_G_MIN]
+        f_hat = _dot(W, yr, tf, wf, nr)  # (10)
+        g_hat = _dot(W, yr, tg, wq, mq)  # (11)
+        p_hat = _dot(W, yr, tp, ws, ms)  # (12)
+        u_a = -s / F[fr, b + F_R]  # (26)
+        g_min = F[fr, b + F_G_MIN]
         g_div = g_hat if not proj or g_hat >= g_min else g_min
         ui = (
             -_sgn(s) * p_hat
             - f_hat
-            - (fpar[b + F_K1] * e0 + fpar[b + F_K2] * e1)
-            + ref[2 * n + i]
+            - (F[fr, b + F_K1] * e0 + F[fr, b + F_K2] * e1)
+            + R[rr, 2 * n + i]
             + u_a
         ) / g_div  # (14)
-        u[i] = ui
-        tau[i] = ui - (fpar[b + F_DAMPING] * qd + fpar[b + F_COULOMB] * _sgn(qd))
-        dy[i] = qd
-        cf = fpar[b + F_ETA_F] * s
+        W[7, i] = ui
+        W[6, i] = ui - (F[fr, b + F_DAMPING] * qd + F[fr, b + F_COULOMB] * _sgn(qd))
+        W[dr, i] = qd
+        cf = F[fr, b + F_ETA_F] * s
         for r in range(nr):
-            dy[tf + r] = cf * xf[r]  # (27)
-        cg = fpar[b + F_ETA_G] * s * ui
+            W[dr, tf + r] = cf * W[8, wf + r]  # (27)
+        cg = F[fr, b + F_ETA_G] * s * ui
         for k in range(mq):
-            dy[tg + k] = cg * xq[k]  # (28)
+            W[dr, tg + k] = cg * W[8, wq + k]  # (28)
         if proj and g_hat <= g_min:
             rate = 0.0
             nrm = 0.0
             for k in range(mq):
-                rate += xq[k] * dy[tg + k]
-                nrm += xq[k] * xq[k]
+                rate += W[8, wq + k] * W[dr, tg + k]
+                nrm += W[8, wq + k] * W[8, wq + k]
             if rate < 0.0:  # projection keeping g_hat >= g_min
                 kk = rate / nrm
                 for k in range(mq):
-                    dy[tg + k] = dy[tg + k] - kk * xq[k]
-        eta_p = fpar[b + F_ETA_P]
-        cp = eta_p * abs_s if abs_s > fpar[b + F_DEAD_ZONE] else 0.0
-        sigma = fpar[b + F_SIGMA]
+                    W[dr, tg + k] = W[dr, tg + k] - kk * W[8, wq + k]
+        eta_p = F[fr, b + F_ETA_P]
+        cp = eta_p * abs_s if abs_s > F[fr, b + F_DEAD_ZONE] else 0.0
+        sigma = F[fr, b + F_SIGMA]
         if sigma > 0.0:  # (29) with sigma-modification
             cs = eta_p * sigma
             for k in range(ms):
-                dy[tp + k] = cp * xs[k] - cs * y[tp + k]
+                W[dr, tp + k] = cp * W[8, ws + k] - cs * W[yr, tp + k]
         else:
             for k in range(ms):
-                dy[tp + k] = cp * xs[k]  # (29)
+                W[dr, tp + k] = cp * W[8, ws + k]  # (29)
 
 
 # --- single run: one RK4 step = 4 x (kernel, ABA) ----------------------------------------------
 # Work array W (9, width): 0 x, 1 stage state y, 2..5 k1..k4, 6 tau, 7 u, 8 scratch.
 # Reference rows per chunk: 3 kk -> t_k = k h, 3 kk + 1 -> t_k + h/2, 3 kk + 2 -> t_k + h.
+# F is (1, NF) for a single run.
 
 ST_OK = 0
 ST_NONFINITE = 1
@@ -323,145 +325,158 @@ CODE = 1 << 20  # status = kind * CODE + index
 
 
 @njit(cache=True)
-def start(W, fpar, ipar, ref):
-    """Stage 1 of the first step: y = x, controller at ref[0]."""
+def start(W, F, ipar, R):
+    """Stage 1 of the first step: y = x, controller at R[0] into k1 (row 2)."""
     ns = ipar[I_NS]
     for k in range(ns):
         W[1, k] = W[0, k]
-    control(W[1], ref[0], fpar, ipar, W[8], W[6], W[7], W[2])
+    control(W, 1, 2, R, 0, F, 0, ipar)
+
+
+@njit(cache=True, inline="always")
+def stage_state(j, kk, h, W, F, fr, ipar, R):
+    """Given k_{j+1} complete in W[2 + j] (j = 0..2), form y = x + c k_{j+1} and run the
+    controller for k_{j+2} (c = h/2, h/2, h; reference rows 3 kk + 1, 3 kk + 1, 3 kk + 2)."""
+    ns = ipar[I_NS]
+    row = 2 + j
+    c = 0.5 * h if j < 2 else h
+    for k in range(ns):
+        W[1, k] = W[0, k] + c * W[row, k]
+    control(W, 1, row + 1, R, 3 * kk + (1 if j < 2 else 2), F, fr, ipar)
 
 
 @njit(cache=True)
-def stage(j, kk, h, a, W, fpar, ipar, ref):
+def stage(j, kk, h, a, W, F, ipar, R):
     """Finish RK4 stage j (0..2) with plant acceleration a and prepare stage j + 1.
 
     Stage states (classic RK4): y2 = x + h/2 k1, y3 = x + h/2 k2, y4 = x + h k3 at
     reference rows 3 kk + 1 (t + h/2) and 3 kk + 2 (t + h).
     """
     n = ipar[I_N]
-    ns = ipar[I_NS]
-    row = 2 + j
     for k in range(n):
-        W[row, n + k] = a[k]
-    c = 0.5 * h if j < 2 else h
+        W[2 + j, n + k] = a[k]
+    stage_state(j, kk, h, W, F, 0, ipar, R)
+
+
+@njit(cache=True, inline="always")
+def combine(W, h, ns):
+    """x += h/6 (k1 + 2 k2 + 2 k3 + k4) (rows 2..5 of W), y = x."""
+    h6 = h / 6.0
     for k in range(ns):
-        W[1, k] = W[0, k] + c * W[row, k]
-    r = 3 * kk + (1 if j < 2 else 2)
-    control(W[1], ref[r], fpar, ipar, W[8], W[6], W[7], W[row + 1])
+        x = W[0, k] + (W[2, k] + 2.0 * W[3, k] + 2.0 * W[4, k] + W[5, k]) * h6
+        W[0, k] = x
+        W[1, k] = x
+
+
+@njit(cache=True, inline="always")
+def finish_state(kk, k_next, h, W, F, ipar, R, rec, zrec, lim):
+    """With k4 complete in W[5]: combine, check, run the controller for k1 of step k_next, record."""
+    n = ipar[I_N]
+    ns = ipar[I_NS]
+    combine(W, h, ns)
+    for k in range(ns):
+        if not math.isfinite(W[0, k]):
+            return ST_NONFINITE * CODE + k
+    rr = 3 * kk + 3
+    every = int(lim[2])
+    if k_next % every == 0:
+        for k in range(n):
+            if abs(W[0, k] - R[rr, k]) > lim[0]:
+                return ST_ERROR * CODE + k
+        for k in range(n):
+            if abs(W[0, n + k]) > lim[1]:
+                return ST_VELOCITY * CODE + k
+    control(W, 1, 2, R, rr, F, 0, ipar)
+    re = int(lim[3])
+    if k_next % re == 0:
+        i = k_next // re
+        for k in range(2 * n):
+            rec[i, k] = W[0, k]
+        for k in range(n):
+            rec[i, 2 * n + k] = W[7, k]
+    ze = int(lim[4])
+    if k_next % ze == 0:
+        i = k_next // ze
+        for k in range(ns - 2 * n):
+            zrec[i, k] = W[0, 2 * n + k]
+    return 0
 
 
 @njit(cache=True)
-def finish(kk, k_next, h, a, W, fpar, ipar, ref, rec, zrec, lim):
+def finish(kk, k_next, h, a, W, F, ipar, R, rec, zrec, lim):
     """Finish stage 4, x += h/6 (k1 + 2 k2 + 2 k3 + k4), then stage 1 of step k_next.
 
     The divergence rules of :func:`modarm.sim.reference.run_reference_loop`: a
     non-finite state, then (every ``lim[2]`` steps) |q_i - y_ir| > lim[0] or
     |qd_i| > lim[1]. Without divergence, records [q, qd, tau] into rec[k_next // lim[3]]
-    when k_next % lim[3] == 0 and z into zrec[k_next // lim[4]] when k_next % lim[4] == 0
-    (rec and zrec are views whose row 0 is the chunk's first record).
+    when k_next % lim[3] == 0 and z into zrec[k_next // lim[4]] when k_next % lim[4] == 0.
 
     Returns:
         0, or kind * CODE + index (kind ST_NONFINITE: first non-finite entry of x;
         ST_ERROR / ST_VELOCITY: the offending joint).
     """
     n = ipar[I_N]
-    ns = ipar[I_NS]
     for k in range(n):
         W[5, n + k] = a[k]
-    h6 = h / 6.0
-    for k in range(ns):
-        x = W[0, k] + (W[2, k] + 2.0 * W[3, k] + 2.0 * W[4, k] + W[5, k]) * h6
-        W[0, k] = x
-        W[1, k] = x
-    for k in range(ns):
-        if not math.isfinite(W[0, k]):
-            return ST_NONFINITE * CODE + k
-    r = ref[3 * kk + 3]
-    every = int(lim[2])
-    if k_next % every == 0:
-        for k in range(n):
-            if abs(W[0, k] - r[k]) > lim[0]:
-                return ST_ERROR * CODE + k
-        for k in range(n):
-            if abs(W[0, n + k]) > lim[1]:
-                return ST_VELOCITY * CODE + k
-    control(W[1], r, fpar, ipar, W[8], W[6], W[7], W[2])
-    re = int(lim[3])
-    if k_next % re == 0:
-        o = rec[k_next // re]
-        for k in range(2 * n):
-            o[k] = W[0, k]
-        for k in range(n):
-            o[2 * n + k] = W[7, k]
-    ze = int(lim[4])
-    if k_next % ze == 0:
-        o = zrec[k_next // ze]
-        for k in range(ns - 2 * n):
-            o[k] = W[0, 2 * n + k]
-    return 0
+    return finish_state(kk, k_next, h, W, F, ipar, R, rec, zrec, lim)
 
 
 # --- batched: B runs in lockstep ---------------------------------------------------------------
-# X (B, ns) state, Y (B, ns) stage state, K (4, B, ns), Q/V/T (B, n) C-ordered stage inputs of
-# the plant (their transposes are the Fortran (n, B) buffers of abaInParallel), U (B, n),
-# SC (B, width) scratch. fpar is (P, NF) with P = 1 (shared) or B; ref is (Rb, G, 3n), Rb = 1 or B.
+# WB (B, 9, width): one single-run work array per run. Q/V/T/A (B, n) C-ordered plant inputs
+# and output (their transposes are the Fortran (n, B) buffers of abaInParallel). F is
+# (P, NF) with P = 1 (shared) or B; R is (Rb, G, 3n), Rb = 1 or B.
 
 
 @njit(cache=True, parallel=True)
-def batch_stage(j, h, r, A, X, Y, K, ref, fpar, ipar, SC, Q, V, T, U):
-    """One RK4 stage transition for all runs (same stage logic as :func:`stage` / :func:`finish`).
+def batch_stage(j, h, rr, A, WB, R, F, ipar, Q, V, T, U):
+    """One RK4 stage transition for all runs, the arithmetic of :func:`stage` / :func:`finish`.
 
-    j = -1: start (Y = X); j = 0..2: store A into K[j], Y = X + c K[j] (c = h/2, h/2, h);
-    j = 3: store A into K[3], X += h/6 (K0 + 2 K1 + 2 K2 + K3), Y = X. Then the controller at
-    Y and reference row r writes K[j + 1] (K[0] for j = -1 or 3), U, and the plant inputs
-    Q = Y[:, :n], V = Y[:, n:2n], T = tau.
+    j = -1: start (y = x); j = 0..2: store A into k_{j+1}, y = x + c k_{j+1}
+    (c = h/2, h/2, h); j = 3: store A into k4, x += h/6 (k1 + 2 k2 + 2 k3 + k4), y = x.
+    Then the controller at y and reference row rr writes the next k (k1 after j = -1 or 3),
+    U = u, and the plant inputs Q = q, V = qd, T = tau of every run.
     """
-    nb, ns = X.shape
+    nb = WB.shape[0]
     n = ipar[I_N]
-    shared_p = fpar.shape[0] == 1
-    shared_r = ref.shape[0] == 1
-    h6 = h / 6.0
+    ns = ipar[I_NS]
+    shared_p = F.shape[0] == 1
+    shared_r = R.shape[0] == 1
     c = 0.5 * h if j < 2 else h
-    nxt = j + 1 if 0 <= j < 3 else 0
-    for b in prange(nb):
-        y = Y[b]
-        x = X[b]
+    for bb in prange(nb):
+        b = np.int64(bb)
+        fr = np.int64(0) if shared_p else b
+        W = WB[b]
         if j == -1:
             for k in range(ns):
-                y[k] = x[k]
+                W[1, k] = W[0, k]
+            nxt = 2
         elif j < 3:
-            kj = K[j, b]
+            row = 2 + j
             for k in range(n):
-                kj[n + k] = A[b, k]
+                W[row, n + k] = A[b, k]
             for k in range(ns):
-                y[k] = x[k] + c * kj[k]
+                W[1, k] = W[0, k] + c * W[row, k]
+            nxt = row + 1
         else:
             for k in range(n):
-                K[3, b, n + k] = A[b, k]
-            for k in range(ns):
-                xv = x[k] + (K[0, b, k] + 2.0 * K[1, b, k] + 2.0 * K[2, b, k] + K[3, b, k]) * h6
-                x[k] = xv
-                y[k] = xv
-        fp = fpar[0] if shared_p else fpar[b]
-        rr = ref[0, r] if shared_r else ref[b, r]
-        control(y, rr, fp, ipar, SC[b], T[b], U[b], K[nxt, b])
+                W[5, n + k] = A[b, k]
+            combine(W, h, ns)
+            nxt = 2
+        control(W, 1, nxt, R[0] if shared_r else R[b], rr, F, fr, ipar)
         for k in range(n):
-            Q[b, k] = y[k]
-            V[b, k] = y[n + k]
+            Q[b, k] = W[1, k]
+            V[b, k] = W[1, n + k]
+            T[b, k] = W[6, k]
+            U[b, k] = W[7, k]
 
 
 @njit(cache=True)
-def batch_first_bad(X, T):
-    """Index (run, entry) of the first non-finite state or torque, or (-1, -1)."""
-    nb, ns = X.shape
-    n = T.shape[1]
-    for b in range(nb):
+def batch_first_bad(WB, ns):
+    """(run, entry) of the first non-finite state entry, or (-1, -1)."""
+    for b in range(WB.shape[0]):
         for k in range(ns):
-            if not math.isfinite(X[b, k]):
+            if not math.isfinite(WB[b, 0, k]):
                 return b, k
-        for k in range(n):
-            if not math.isfinite(T[b, k]):
-                return b, ns + k
     return -1, -1
 
 

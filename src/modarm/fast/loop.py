@@ -18,6 +18,7 @@ recording and divergence rules as :func:`modarm.sim.reference.run_reference_loop
 
 from __future__ import annotations
 
+import enum
 import sys
 from collections.abc import Callable
 
@@ -32,6 +33,23 @@ from modarm.sim.output import LoopOutput
 
 CHUNK = 4096
 """RK4 steps per reference chunk."""
+
+
+class PlantKind(enum.Enum):
+    """How the fast loop evaluates the plant (eq. 1).
+
+    * ``COMPILED``: the numba ABA of :mod:`modarm.fast.aba`, whole chunks of steps in one
+      compiled call (1-DOF revolute / prismatic joints; equal to ``pinocchio.aba`` to
+      rounding).
+    * ``PINOCCHIO``: ``pinocchio.aba`` from Python at every RK4 stage, between numba
+      kernels for the controller (any Pinocchio model with nq == nv).
+    * ``AUTO``: COMPILED when the model allows it, else PINOCCHIO.
+    """
+
+    AUTO = "auto"
+    COMPILED = "compiled"
+    PINOCCHIO = "pinocchio"
+
 
 RefSampler = Callable[[np.ndarray], np.ndarray]
 """Vectorised reference: times (G,) [s] -> (G, 3n) rows [y_r, yd_r, ydd_r]."""
@@ -92,6 +110,7 @@ def run_packed(
     reference: RefSampler,
     config: SimulationConfig,
     joint_names: list[str] | None = None,
+    plant: PlantKind = PlantKind.AUTO,
 ) -> LoopOutput:
     """Integrate the closed loop; the core of :func:`fast_loop` on packed arrays.
 
@@ -101,6 +120,7 @@ def run_packed(
         x0: initial closed-loop state [q0, qd0, z0], shape (2n + nz,).
         reference: vectorised reference sampler (see :data:`RefSampler`).
         config: step, duration, recording, divergence bounds (CONTINUOUS mode).
+        plant: how the plant is evaluated (see :class:`PlantKind`).
 
     Raises:
         SimulationDivergedError: same rules as the reference loop; ``err.partial``
@@ -111,7 +131,7 @@ def run_packed(
     if x0.shape != (ns,):
         raise DimensionError("x0 = [q0, qd0, z0]", (ns,), x0.shape)
     names = joint_names or [f"joint {j}" for j in range(n)]
-    fpar, ipar = packed.fpar, packed.ipar
+    fpar, ipar = np.ascontiguousarray(packed.fpar.reshape(1, -1)), packed.ipar  # F (1, NF)
     h = float(config.step)
     n_steps = config.n_steps
     rec_every, z_every = int(config.record_every), int(config.state_record_every)
@@ -122,15 +142,9 @@ def run_packed(
     zrec = np.zeros((n_zrec, nz))
     W = np.zeros((9, max(ns, packed.scratch)))
     W[0, :ns] = x0
-    yq, yv, tau = W[1, :n], W[1, n : 2 * n], W[6, :n]
-    data = model.createData()
-    aba = pin.aba
-    # compile / bind on scratch copies with the exact argument types of the loop
-    a0 = aba(model, data, np.zeros(n), np.zeros(n), np.zeros(n))
-    w_tmp, r_tmp = W.copy(), np.zeros((4, 3 * n))
-    K.start(w_tmp, fpar, ipar, r_tmp)
-    stage = entry_point(K.stage, 0, 0, h, a0, w_tmp, fpar, ipar, r_tmp)
-    finish = entry_point(K.finish, 0, 1, h, a0, w_tmp, fpar, ipar, r_tmp, rec, zrec, lim)
+    chunk_fn = _compiled_chunks(model, W, fpar, ipar, h, rec, zrec, lim, plant)
+    if chunk_fn is None:
+        chunk_fn = _pinocchio_chunks(model, W, fpar, ipar, h, rec, zrec, lim)
     bar = _progress(config)
     done = 0
     status = 0
@@ -146,19 +160,9 @@ def run_packed(
                 rec[0, : 2 * n] = x0[: 2 * n]
                 rec[0, 2 * n :] = W[7, :n]
                 zrec[0] = x0[2 * n :]
-            for kk in range(m):
-                a = aba(model, data, yq, yv, tau)
-                stage(0, kk, h, a, W, fpar, ipar, ref)
-                a = aba(model, data, yq, yv, tau)
-                stage(1, kk, h, a, W, fpar, ipar, ref)
-                a = aba(model, data, yq, yv, tau)
-                stage(2, kk, h, a, W, fpar, ipar, ref)
-                a = aba(model, data, yq, yv, tau)
-                status = finish(kk, done + kk + 1, h, a, W, fpar, ipar, ref, rec, zrec, lim)
-                if status:
-                    k_fail = done + kk + 1
-                    break
+            steps, status = chunk_fn(m, done, ref)
             if status:
+                k_fail = done + steps
                 break
             done += m
             if bar is not None:
@@ -178,6 +182,61 @@ def run_packed(
         _final_check(W, n, reference, n_steps * h, config, names, rec, zrec, rec_every, z_every,
                      n_steps)  # fmt: skip
     return _output(rec, zrec, rec_every, z_every, n_steps, h, n, n_rec, n_zrec)
+
+
+def _compiled_chunks(model, W, fpar, ipar, h, rec, zrec, lim, plant):
+    """A chunk runner on the compiled ABA, or None when PINOCCHIO is asked or needed."""
+    if plant is PlantKind.PINOCCHIO:
+        return None
+    from modarm.fast.aba import UnsupportedJointError, compile_model
+    from modarm.fast.compiled import run_chunk
+
+    try:
+        cm = compile_model(model)
+    except UnsupportedJointError:
+        if plant is PlantKind.COMPILED:
+            raise
+        return None
+    wk, acc = cm.work(), np.zeros(12)
+    tail = (rec, zrec, lim, cm.parent, cm.kind, cm.fm, cm.gravity, wk, acc)
+    r_tmp = np.zeros((4, 3 * int(ipar[K.I_N])))
+    fn = entry_point(run_chunk, 0, 0, h, W.copy(), fpar, ipar, r_tmp, *tail)
+
+    def chunks(m: int, done: int, ref: np.ndarray) -> tuple[int, int]:
+        return fn(m, done, h, W, fpar, ipar, ref, *tail)
+
+    return chunks
+
+
+def _pinocchio_chunks(model, W, fpar, ipar, h, rec, zrec, lim):
+    """A chunk runner calling pinocchio.aba from Python at every stage (8 calls per step)."""
+    n = int(ipar[K.I_N])
+    yq, yv, tau = W[1, :n], W[1, n : 2 * n], W[6, :n]
+    data = model.createData()
+    aba = pin.aba
+    # compile / bind on scratch copies with the exact argument types of the loop
+    a0 = aba(model, data, np.zeros(n), np.zeros(n), np.zeros(n))
+    w_tmp, r_tmp = W.copy(), np.zeros((4, 3 * n))
+    K.start(w_tmp, fpar, ipar, r_tmp)
+    stage = entry_point(K.stage, 0, 0, h, a0, w_tmp, fpar, ipar, r_tmp)
+    finish = entry_point(K.finish, 0, 1, h, a0, w_tmp, fpar, ipar, r_tmp, rec.copy(),
+                         zrec.copy(), lim)  # fmt: skip
+
+    def chunks(m: int, done: int, ref: np.ndarray) -> tuple[int, int]:
+        for kk in range(m):
+            a = aba(model, data, yq, yv, tau)
+            stage(0, kk, h, a, W, fpar, ipar, ref)
+            a = aba(model, data, yq, yv, tau)
+            stage(1, kk, h, a, W, fpar, ipar, ref)
+            a = aba(model, data, yq, yv, tau)
+            stage(2, kk, h, a, W, fpar, ipar, ref)
+            a = aba(model, data, yq, yv, tau)
+            status = finish(kk, done + kk + 1, h, a, W, fpar, ipar, ref, rec, zrec, lim)
+            if status:
+                return kk + 1, status
+        return m, 0
+
+    return chunks
 
 
 def _times(count: int, every: int, n_steps: int, h: float) -> np.ndarray:
@@ -245,8 +304,8 @@ def _progress(config: SimulationConfig):
     return tqdm(total=config.n_steps, unit="step", delay=1.0, leave=False, desc="simulate")
 
 
-def fast_loop(plant: object, controller: object, x0: np.ndarray,
-              config: SimulationConfig) -> LoopOutput:  # fmt: skip
+def fast_loop(plant: object, controller: object, x0: np.ndarray, config: SimulationConfig,
+              *, plant_kind: PlantKind = PlantKind.AUTO) -> LoopOutput:  # fmt: skip
     """The FAST backend of :func:`modarm.sim.simulate` (contract: :mod:`modarm.sim.backend`).
 
     Raises:
@@ -257,4 +316,4 @@ def fast_loop(plant: object, controller: object, x0: np.ndarray,
         raise NotImplementedError("the fast path runs CONTINUOUS mode only")
     packed = pack_controller(controller, plant)
     return run_packed(plant.model, packed, x0, reference_sampler(controller.reference), config,
-                      plant.joint_names)  # fmt: skip
+                      plant.joint_names, plant_kind)  # fmt: skip

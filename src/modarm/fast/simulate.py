@@ -13,9 +13,8 @@ def simulate_fast(plant: object, controller: object, q0: object, qd0: object | N
 
     Same arguments and result (:class:`modarm.results.SimulationResult`) as simulate.
     """
-    from modarm.sim import simulate
-
     import modarm.fast  # noqa: F401  (registers the backend)
+    from modarm.sim import simulate
 
     cfg = config if config is not None else SimulationConfig()
     cfg = dataclasses.replace(cfg, backend=Backend.FAST)

@@ -1,0 +1,61 @@
+"""Batched runs: B closed loops of paper_a in lockstep, different initial states and gains.
+
+Per RK4 stage one numba kernel over all runs and joints, then one
+``pinocchio.abaInParallel`` on a persistent ModelPool; the floor is the
+``abaInParallel`` calls alone for the same number of steps.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bench.floor import batch_floor
+from bench.setups import Case
+from bench.timing import interleaved
+from modarm.control.params import ControllerParams
+from modarm.fast import BatchLoop, batch_fpar, pack_controller
+from modarm.fast.loop import reference_sampler
+
+
+def batch_inputs(case: Case, batch: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Per-run x0 (q0 perturbed) and fpar rows (K_i varied), fixed seed."""
+    rng = np.random.default_rng(seed)
+    plant = case.robot.plant
+    pk = pack_controller(case.controller, plant)
+    x0 = np.tile(case.x0, (batch, 1))
+    x0[:, : case.n] += rng.normal(0.0, 0.2, (batch, case.n))
+    k1 = rng.uniform(3.0, 5.0, batch)
+    k2 = rng.uniform(8.0, 12.0, batch)
+    prm = [ControllerParams(k=(float(a), float(b))) for a, b in zip(k1, k2, strict=True)]
+    return x0, batch_fpar(prm, plant.damping, plant.coulomb, pk)
+
+
+def bench_batched(case: Case, batches: tuple[int, ...], step: float, run_steps: int,
+                  threads: tuple[int, ...], repeat: int) -> list[dict]:  # fmt: skip
+    """Cost per run-step for each B and thread count, with the abaInParallel floor."""
+    plant = case.robot.plant
+    pk = pack_controller(case.controller, plant)
+    ref = reference_sampler(case.controller.reference)
+    rows = []
+    for nt in threads:
+        for b in batches:
+            n_steps = max(50, run_steps // b)
+            loop = BatchLoop(plant.model, pk, b, num_threads=nt)
+            x0, fp = batch_inputs(case, b)
+            loop.run(x0, ref, step, 2, fpar=fp)  # compile / warm up
+
+            def run(loop=loop, x0=x0, fp=fp, n_steps=n_steps):
+                return loop.run(x0, ref, step, n_steps, fpar=fp, save_every=n_steps)
+
+            tm, last = interleaved({"floor": batch_floor(loop, n_steps), "batch": run}, repeat)
+            rs = b * n_steps
+            finite = bool(np.all(np.isfinite(last["batch"].x)))
+            rows.append({
+                "B": b, "threads": nt, "steps": n_steps,
+                "us_per_run_step": 1e6 * tm["batch"].wall / rs,
+                "floor_us_per_run_step": 1e6 * tm["floor"].wall / rs,
+                "ratio_to_floor": tm["batch"].wall / tm["floor"].wall,
+                "cpu_us_per_run_step": 1e6 * tm["batch"].cpu / rs,
+                "finite": finite,
+            })  # fmt: skip
+    return rows
