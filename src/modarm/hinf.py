@@ -105,8 +105,14 @@ def hinf_check(
     decomposition: Decomposition | None = None,
     *,
     ridge: float = 1e-3,
+    stride: int = 1,
 ) -> HinfReport:
-    """Evaluate eq. (44) along ``result`` (a run of ``controller`` on ``plant``)."""
+    """Evaluate eq. (44) along ``result`` (a run of ``controller`` on ``plant``).
+
+    Args:
+        ridge: relative ridge weight of the theta* fits.
+        stride: use every ``stride``-th sample of the controller-state record.
+    """
     if not isinstance(controller, DecentralizedController):
         raise VerificationError("the H-infinity check applies to the fuzzy controller only")
     idx = np.searchsorted(result.t, result.t_z)
@@ -116,8 +122,12 @@ def hinf_check(
             "controller-state record times are not a subset of the state record times; "
             "use record_every dividing state_record_every"
         )
-    t = result.t_z
-    q, qd, u, z = result.q[idx], result.qd[idx], result.tau[idx], result.z
+    keep = np.arange(0, result.t_z.size, max(1, int(stride)))
+    if keep[-1] != result.t_z.size - 1:
+        keep = np.append(keep, result.t_z.size - 1)
+    idx = idx[keep]
+    t = result.t_z[keep]
+    q, qd, u, z = result.q[idx], result.qd[idx], result.tau[idx], result.z[keep]
     e0, e1 = result.e[idx], result.ed[idx]
     prm = controller.params
     n = plant.n

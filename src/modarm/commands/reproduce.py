@@ -147,7 +147,7 @@ def run(args: argparse.Namespace) -> int:
                         d / "fig_learned.png",
                         f"{title}: fuzzy systems vs true f_i, g_i",
                     )
-                    rep = hinf_check(res, case.robot.plant, ctrl, dec).to_dict()
+                    rep = hinf_check(res, case.robot.plant, ctrl, dec, stride=10).to_dict()
                     (d / "hinf.json").write_text(json.dumps(rep, indent=2))
                     row["hinf"] = rep
                     print(
