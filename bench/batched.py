@@ -30,8 +30,14 @@ def batch_inputs(case: Case, batch: int, seed: int = 0) -> tuple[np.ndarray, np.
     return x0, batch_fpar(prm, plant.damping, plant.coulomb, pk)
 
 
-def bench_batched(case: Case, batches: tuple[int, ...], step: float, run_steps: int,
-                  threads: tuple[int, ...], repeat: int) -> list[dict]:  # fmt: skip
+def bench_batched(
+    case: Case,
+    batches: tuple[int, ...],
+    step: float,
+    run_steps: int,
+    threads: tuple[int, ...],
+    repeat: int,
+) -> list[dict]:
     """Cost per run-step for each B and thread count, with the abaInParallel floor."""
     plant = case.robot.plant
     pk = pack_controller(case.controller, plant)
@@ -39,6 +45,8 @@ def bench_batched(case: Case, batches: tuple[int, ...], step: float, run_steps: 
     rows = []
     for nt in threads:
         for b in batches:
+            if nt > 1 and b < 100:
+                continue  # a parallel region per stage costs more than 10 runs' work
             n_steps = max(50, run_steps // b)
             loop = BatchLoop(plant.model, pk, b, num_threads=nt)
             x0, fp = batch_inputs(case, b)
@@ -50,12 +58,16 @@ def bench_batched(case: Case, batches: tuple[int, ...], step: float, run_steps: 
             tm, last = interleaved({"floor": batch_floor(loop, n_steps), "batch": run}, repeat)
             rs = b * n_steps
             finite = bool(np.all(np.isfinite(last["batch"].x)))
-            rows.append({
-                "B": b, "threads": nt, "steps": n_steps,
-                "us_per_run_step": 1e6 * tm["batch"].wall / rs,
-                "floor_us_per_run_step": 1e6 * tm["floor"].wall / rs,
-                "ratio_to_floor": tm["batch"].wall / tm["floor"].wall,
-                "cpu_us_per_run_step": 1e6 * tm["batch"].cpu / rs,
-                "finite": finite,
-            })  # fmt: skip
+            rows.append(
+                {
+                    "B": b,
+                    "threads": nt,
+                    "steps": n_steps,
+                    "us_per_run_step": 1e6 * tm["batch"].wall / rs,
+                    "floor_us_per_run_step": 1e6 * tm["floor"].wall / rs,
+                    "ratio_to_floor": tm["batch"].wall / tm["floor"].wall,
+                    "cpu_us_per_run_step": 1e6 * tm["batch"].cpu / rs,
+                    "finite": finite,
+                }
+            )
     return rows

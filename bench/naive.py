@@ -23,8 +23,9 @@ from modarm.sim import SimulationConfig
 from modarm.sim.reference import closed_loop_rhs
 
 
-def run_naive(case: Case, duration: float, budget_s: float, rtol: float = 1e-3,
-              atol: float = 1e-6) -> dict:  # fmt: skip
+def run_naive(
+    case: Case, duration: float, budget_s: float, rtol: float = 1e-3, atol: float = 1e-6
+) -> dict:
     """RK45 from x0 until ``duration`` or ``budget_s`` seconds of wall time."""
     rhs, _ = closed_loop_rhs(case.robot.plant, case.controller)
     n = case.n
@@ -71,8 +72,9 @@ def run_naive(case: Case, duration: float, budget_s: float, rtol: float = 1e-3,
 
 def fine_solution(case: Case, duration: float, step: float):
     """Fixed-step RK4 at ``step`` (the accuracy reference), recorded every 4 steps."""
-    cfg = SimulationConfig(duration=duration, step=step, record_every=4,
-                           state_record_every=10**9, progress=False)  # fmt: skip
+    cfg = SimulationConfig(
+        duration=duration, step=step, record_every=4, state_record_every=10**9, progress=False
+    )
     return timed(lambda: fast_loop(case.robot.plant, case.controller, case.x0, cfg))
 
 
@@ -84,8 +86,9 @@ def deviation(t: np.ndarray, q: np.ndarray, fine) -> float:
     return float(np.abs(q[sel] - ref).max())
 
 
-def bench_naive(case: Case, duration: float, step: float, budget_s: float, fast_wall: float,
-                fast_out) -> dict:  # fmt: skip
+def bench_naive(
+    case: Case, duration: float, step: float, budget_s: float, fast_wall: float, fast_out
+) -> dict:
     """Naive RK45 vs the fast loop: speed-up and accuracy against RK4 at step / 4."""
     naive = run_naive(case, duration, budget_s)
     w_fine, _, fine = fine_solution(case, duration, step / 4)

@@ -25,7 +25,7 @@ def bench_scaling(dofs: tuple[int, ...], duration: float, step: float, repeat: i
             "floor": aba_floor(plant.model, cfg.n_steps),
             "fast": lambda case=case, cfg=cfg: fast_loop(
                 case.robot.plant, case.controller, case.x0, cfg
-            ),  # fmt: skip
+            ),
         }
         note = ""
         try:
@@ -50,7 +50,9 @@ def bench_scaling(dofs: tuple[int, ...], duration: float, step: float, repeat: i
         r2 = 1.0 - float(((y - pred) ** 2).sum() / ((y - y.mean()) ** 2).sum())
         quad = np.polyfit(x, y, 2)
         fit = {
-            "slope_us_per_dof": float(slope), "intercept_us": float(icpt), "r2_linear": r2,
+            "slope_us_per_dof": float(slope),
+            "intercept_us": float(icpt),
+            "r2_linear": r2,
             "quadratic_coef_us_per_dof2": float(quad[0]),
-        }  # fmt: skip
+        }
     return {"rows": rows, "fit": fit, "duration_s": duration, "step_s": step}

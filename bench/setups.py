@@ -28,8 +28,13 @@ class Case:
         return self.robot.plant.n
 
 
-def _case(name: str, robot: Robot, reference: Trajectory, q0: np.ndarray,
-          params: ControllerParams | None = None) -> Case:  # fmt: skip
+def _case(
+    name: str,
+    robot: Robot,
+    reference: Trajectory,
+    q0: np.ndarray,
+    params: ControllerParams | None = None,
+) -> Case:
     ctrl = DecentralizedController(reference, params)
     n = robot.plant.n
     x0 = np.concatenate((q0, np.zeros(n), ctrl.initial_state()))
@@ -64,8 +69,7 @@ def chain_spec(n: int) -> AssemblySpec:
             inst.append(InstanceSpec(j, "joint_m", "input"))
         else:
             inst.append(InstanceSpec(j, "joint_m", "input", prev, "distal_side", 0.0))
-        inst.append(InstanceSpec(link, "link_m_200", "proximal_side", j, "output",
-                                 90.0 * (i % 2)))  # fmt: skip
+        inst.append(InstanceSpec(link, "link_m_200", "proximal_side", j, "output", 90.0 * (i % 2)))
         prev = link
     return AssemblySpec(f"chain{n}", tuple(inst), gravity=(0.0, 0.0, -9.81))
 

@@ -10,6 +10,7 @@ from bench.setups import Case
 from bench.timing import interleaved, timed
 from modarm.errors import SimulationDivergedError
 from modarm.fast import fast_loop
+from modarm.fast.loop import PlantKind
 from modarm.sim import SimulationConfig
 from modarm.sim.reference import run_reference_loop
 
@@ -29,20 +30,30 @@ def max_error(case: Case, out, t_from: float = 5.0) -> list[float]:
 
 
 def bench_single(case: Case, duration: float, step: float, repeat: int) -> dict:
-    """Fast loop vs the plant floor (4 pin.aba per step), same number of steps."""
+    """Fast loop (compiled plant, and pin.aba per stage) vs the plant floor, same steps.
+
+    The floor is 4 pin.aba calls from Python per RK4 step; the default fast loop
+    (compiled ABA) does not call pin.aba at all, so its ratio can be below 1.
+    """
     plant = case.robot.plant
     cfg = SimulationConfig(duration=duration, step=step, progress=False)
     warm = warm_up(case, step)
+
+    def run(kind):
+        return lambda: fast_loop(plant, case.controller, case.x0, cfg, plant_kind=kind)
+
     fns = {
         "floor": aba_floor(plant.model, cfg.n_steps),
-        "fast": lambda: fast_loop(plant, case.controller, case.x0, cfg),
+        "fast": run(PlantKind.COMPILED),
+        "fast_pin": run(PlantKind.PINOCCHIO),
     }
     try:
         tm, last = interleaved(fns, repeat)
     except SimulationDivergedError as err:
         return {"case": case.name, "n": case.n, "diverged": str(err)}
-    fl, fa = tm["floor"], tm["fast"]
+    fl, fa, fp = tm["floor"], tm["fast"], tm["fast_pin"]
     out = last["fast"]
+    dev = float(np.abs(out.q - last["fast_pin"].q).max())
     return {
         "case": case.name,
         "n": case.n,
@@ -52,11 +63,17 @@ def bench_single(case: Case, duration: float, step: float, repeat: int) -> dict:
         "warm_up_s": warm,
         "floor": fl.to_dict(),
         "fast": fa.to_dict(),
+        "fast_pin": fp.to_dict(),
         "real_time_factor": duration / fa.wall,
         "ratio_to_floor": fa.wall / fl.wall,
         "ratio_to_floor_cpu": fa.cpu / fl.cpu,
         "us_per_step": 1e6 * fa.wall / cfg.n_steps,
         "floor_us_per_step": 1e6 * fl.wall / cfg.n_steps,
+        "pin_real_time_factor": duration / fp.wall,
+        "pin_ratio_to_floor": fp.wall / fl.wall,
+        "pin_ratio_to_floor_cpu": fp.cpu / fl.cpu,
+        "pin_us_per_step": 1e6 * fp.wall / cfg.n_steps,
+        "max_abs_dq_compiled_vs_pin_rad": dev,
         "max_abs_e_after_5s_rad": max_error(case, out) if duration > 5.0 else None,
     }
 

@@ -239,9 +239,11 @@ def aba_rows(parent, kind, fm, gravity, W, yr, tr, orow, wk, acc):
             b = W_IA + 6 * r + off
             wk[i, W_U + r] = wk[i, b] * ax0 + wk[i, b + 1] * ax1 + wk[i, b + 2] * ax2
         d = (
-            wk[i, W_U + off] * ax0 + wk[i, W_U + off + 1] * ax1 + wk[i, W_U + off + 2] * ax2
+            wk[i, W_U + off] * ax0
+            + wk[i, W_U + off + 1] * ax1
+            + wk[i, W_U + off + 2] * ax2
             + fm[i, M_ARM]
-        )  # fmt: skip
+        )
         dinv = 1.0 / d
         wk[i, W_D] = dinv
         uu = W[tr, i] - (
@@ -283,7 +285,7 @@ def aba_rows(parent, kind, fm, gravity, W, yr, tr, orow, wk, acc):
                 wk[i, W_X + 6 * m + k] = e
                 wk[i, W_X + 6 * (3 + m) + 3 + k] = e
         for m in range(3):
-            # row m of -E [t]x: -(E[m, 1] t2 - E[m, 2] t1, E[m, 2] t0 - E[m, 0] t2, E[m, 0] t1 - E[m, 1] t0)
+            # row m of -E [t]x, with E[m, :] = (e0, e1, e2)
             e0, e1, e2 = wk[i, W_R + m], wk[i, W_R + 3 + m], wk[i, W_R + 6 + m]
             wk[i, W_X + 6 * m + 3] = -(e1 * t2 - e2 * t1)
             wk[i, W_X + 6 * m + 4] = -(e2 * t0 - e0 * t2)

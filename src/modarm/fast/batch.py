@@ -53,8 +53,9 @@ class BatchLoop:
         num_threads: threads of ``abaInParallel`` and of the numba kernels.
     """
 
-    def __init__(self, model: pin.Model, packed: Packed, batch: int, *,
-                 num_threads: int = 1) -> None:  # fmt: skip
+    def __init__(
+        self, model: pin.Model, packed: Packed, batch: int, *, num_threads: int = 1
+    ) -> None:
         if batch < 1:
             raise DimensionError("batch", ">= 1", (batch,))
         self.model = model
@@ -153,9 +154,10 @@ class BatchLoop:
             if b >= 0:
                 raise SimulationDivergedError(
                     f"run {b}: non-finite value (state entry {e})",
-                    time=(done + m) * h, joint=f"run {b}",
+                    time=(done + m) * h,
+                    joint=f"run {b}",
                     quantity="x",
-                )  # fmt: skip
+                )
             done += m
         t = np.arange(n_save) * save_every * h
         return BatchResult(t=t, x=xs, u=us, steps=n_steps)

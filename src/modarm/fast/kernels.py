@@ -370,7 +370,7 @@ def combine(W, h, ns):
 
 @njit(cache=True, inline="always")
 def finish_state(kk, k_next, h, W, F, ipar, R, rec, zrec, lim):
-    """With k4 complete in W[5]: combine, check, run the controller for k1 of step k_next, record."""
+    """With k4 in W[5]: combine, check, controller for k1 of step k_next, record."""
     n = ipar[I_N]
     ns = ipar[I_NS]
     combine(W, h, ns)

@@ -181,8 +181,9 @@ def pack_controller(controller: object, plant: object) -> Packed:
     return packed
 
 
-def batch_fpar(params: list[ControllerParams], damping: object, coulomb: object,
-               like: Packed) -> np.ndarray:  # fmt: skip
+def batch_fpar(
+    params: list[ControllerParams], damping: object, coulomb: object, like: Packed
+) -> np.ndarray:
     """(B, NF) per-run parameter rows for :class:`modarm.fast.batch.BatchLoop`.
 
     Raises:

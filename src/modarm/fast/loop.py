@@ -179,8 +179,9 @@ def run_packed(
     if n_steps % z_every:
         zrec[-1] = W[0, 2 * n : ns]
     if n_steps % check:
-        _final_check(W, n, reference, n_steps * h, config, names, rec, zrec, rec_every, z_every,
-                     n_steps)  # fmt: skip
+        _final_check(
+            W, n, reference, n_steps * h, config, names, rec, zrec, rec_every, z_every, n_steps
+        )
     return _output(rec, zrec, rec_every, z_every, n_steps, h, n, n_rec, n_zrec)
 
 
@@ -219,8 +220,9 @@ def _pinocchio_chunks(model, W, fpar, ipar, h, rec, zrec, lim):
     w_tmp, r_tmp = W.copy(), np.zeros((4, 3 * n))
     K.start(w_tmp, fpar, ipar, r_tmp)
     stage = entry_point(K.stage, 0, 0, h, a0, w_tmp, fpar, ipar, r_tmp)
-    finish = entry_point(K.finish, 0, 1, h, a0, w_tmp, fpar, ipar, r_tmp, rec.copy(),
-                         zrec.copy(), lim)  # fmt: skip
+    finish = entry_point(
+        K.finish, 0, 1, h, a0, w_tmp, fpar, ipar, r_tmp, rec.copy(), zrec.copy(), lim
+    )
 
     def chunks(m: int, done: int, ref: np.ndarray) -> tuple[int, int]:
         for kk in range(m):
@@ -247,16 +249,29 @@ def _times(count: int, every: int, n_steps: int, h: float) -> np.ndarray:
 
 def _output(rec, zrec, rec_every, z_every, n_steps, h, n, i_rec, i_zrec) -> LoopOutput:
     return LoopOutput(
-        _times(i_rec, rec_every, n_steps, h), rec[:i_rec, :n].copy(),
-        rec[:i_rec, n : 2 * n].copy(), rec[:i_rec, 2 * n :].copy(),
-        _times(i_zrec, z_every, n_steps, h), zrec[:i_zrec].copy(), n_steps,
-    )  # fmt: skip
+        _times(i_rec, rec_every, n_steps, h),
+        rec[:i_rec, :n].copy(),
+        rec[:i_rec, n : 2 * n].copy(),
+        rec[:i_rec, 2 * n :].copy(),
+        _times(i_zrec, z_every, n_steps, h),
+        zrec[:i_zrec].copy(),
+        n_steps,
+    )
 
 
 def _partial(rec, zrec, rec_every, z_every, k, h, n) -> LoopOutput:
     """The run up to step k - 1 (step k is never recorded when it fails)."""
-    out = _output(rec, zrec, rec_every, z_every, 10**18, h, n, (k - 1) // rec_every + 1,
-                  (k - 1) // z_every + 1)  # fmt: skip
+    out = _output(
+        rec,
+        zrec,
+        rec_every,
+        z_every,
+        10**18,
+        h,
+        n,
+        (k - 1) // rec_every + 1,
+        (k - 1) // z_every + 1,
+    )
     return LoopOutput(out.t, out.q, out.qd, out.tau, out.t_z, out.z, k)
 
 
@@ -290,8 +305,9 @@ def _final_check(W, n, reference, t, config, names, rec, zrec, rec_every, z_ever
     else:
         return
     e = SimulationDivergedError(msg, time=t, joint=names[j], quantity=q)
-    e.partial = _output(rec, zrec, rec_every, z_every, n_steps, config.step, n,
-                        rec.shape[0], zrec.shape[0])  # fmt: skip
+    e.partial = _output(
+        rec, zrec, rec_every, z_every, n_steps, config.step, n, rec.shape[0], zrec.shape[0]
+    )
     raise e
 
 
@@ -304,8 +320,14 @@ def _progress(config: SimulationConfig):
     return tqdm(total=config.n_steps, unit="step", delay=1.0, leave=False, desc="simulate")
 
 
-def fast_loop(plant: object, controller: object, x0: np.ndarray, config: SimulationConfig,
-              *, plant_kind: PlantKind = PlantKind.AUTO) -> LoopOutput:  # fmt: skip
+def fast_loop(
+    plant: object,
+    controller: object,
+    x0: np.ndarray,
+    config: SimulationConfig,
+    *,
+    plant_kind: PlantKind = PlantKind.AUTO,
+) -> LoopOutput:
     """The FAST backend of :func:`modarm.sim.simulate` (contract: :mod:`modarm.sim.backend`).
 
     Raises:
@@ -315,5 +337,12 @@ def fast_loop(plant: object, controller: object, x0: np.ndarray, config: Simulat
     if config.mode is not ControlMode.CONTINUOUS:
         raise NotImplementedError("the fast path runs CONTINUOUS mode only")
     packed = pack_controller(controller, plant)
-    return run_packed(plant.model, packed, x0, reference_sampler(controller.reference), config,
-                      plant.joint_names, plant_kind)  # fmt: skip
+    return run_packed(
+        plant.model,
+        packed,
+        x0,
+        reference_sampler(controller.reference),
+        config,
+        plant.joint_names,
+        plant_kind,
+    )

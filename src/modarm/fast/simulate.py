@@ -7,8 +7,14 @@ import dataclasses
 from modarm.sim.config import Backend, SimulationConfig
 
 
-def simulate_fast(plant: object, controller: object, q0: object, qd0: object | None = None,
-                  config: SimulationConfig | None = None, **kwargs: object) -> object:  # fmt: skip
+def simulate_fast(
+    plant: object,
+    controller: object,
+    q0: object,
+    qd0: object | None = None,
+    config: SimulationConfig | None = None,
+    **kwargs: object,
+) -> object:
     """:func:`modarm.sim.simulate` with ``config.backend = Backend.FAST``.
 
     Same arguments and result (:class:`modarm.results.SimulationResult`) as simulate.
