@@ -214,3 +214,32 @@ def test_default_reference_stays_within_limits(name):
     assert np.all(hi - lo > 0.0)
     y = ref.sample(np.linspace(0, 60, 3001))[0]
     assert np.all(y >= lo - 1e-12) and np.all(y <= hi + 1e-12)
+
+
+def test_simulate_command(tmp_path, capsys):
+    from modarm.cli import main as cli_main
+
+    stem = tmp_path / "run"
+    rc = cli_main(
+        [
+            "simulate",
+            str(ASSEMBLIES_DIR / "paper_b.yaml"),
+            "--duration",
+            "0.05",
+            "--controller",
+            "pd",
+            "--gains",
+            "fair",
+            "--step",
+            "1e-4",
+            "-o",
+            str(stem),
+        ]
+    )
+    assert rc == 0
+    back = SimulationResult.load(stem)
+    assert back.record["controller"]["kp"] == pytest.approx(254.0)
+    assert back.q[0].tolist() == [2.0, 2.0]  # the paper's q(0) for the paper files
+    rc = cli_main(["simulate", str(ASSEMBLIES_DIR / "arm4.yaml"), "--trajectory", "paper_a"])
+    assert rc == 2
+    assert "paper references need 2 joints" in capsys.readouterr().err
