@@ -14,7 +14,7 @@ from bench.setups import Case
 from bench.timing import interleaved
 from modarm.control.params import ControllerParams
 from modarm.fast import BatchLoop, batch_fpar, pack_controller
-from modarm.fast.loop import reference_sampler
+from modarm.fast.loop import PlantKind, reference_sampler
 
 
 def batch_inputs(case: Case, batch: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -38,36 +38,43 @@ def bench_batched(
     threads: tuple[int, ...],
     repeat: int,
 ) -> list[dict]:
-    """Cost per run-step for each B and thread count, with the abaInParallel floor."""
+    """Cost per run-step for each B, thread count and plant evaluation, with the floor.
+
+    The floor is the ``abaInParallel`` calls alone (4 per step) for the same B and steps.
+    ``plant = pinocchio``: abaInParallel per stage + one numba kernel over all runs and
+    joints; ``plant = compiled``: the compiled ABA, each run's chunk on one thread.
+    """
     plant = case.robot.plant
     pk = pack_controller(case.controller, plant)
     ref = reference_sampler(case.controller.reference)
     rows = []
-    for nt in threads:
-        for b in batches:
-            if nt > 1 and b < 100:
-                continue  # a parallel region per stage costs more than 10 runs' work
-            n_steps = max(50, run_steps // b)
-            loop = BatchLoop(plant.model, pk, b, num_threads=nt)
-            x0, fp = batch_inputs(case, b)
-            loop.run(x0, ref, step, 2, fpar=fp)  # compile / warm up
+    for kind in (PlantKind.PINOCCHIO, PlantKind.COMPILED):
+        for nt in threads:
+            for b in batches:
+                if nt > 1 and b < 100:
+                    continue  # a parallel region costs more than a few runs' work
+                n_steps = max(50, run_steps // b)
+                loop = BatchLoop(plant.model, pk, b, num_threads=nt, plant=kind)
+                x0, fp = batch_inputs(case, b)
+                loop.run(x0, ref, step, 2, fpar=fp)  # compile / warm up
 
-            def run(loop=loop, x0=x0, fp=fp, n_steps=n_steps):
-                return loop.run(x0, ref, step, n_steps, fpar=fp, save_every=n_steps)
+                def run(loop=loop, x0=x0, fp=fp, n_steps=n_steps):
+                    return loop.run(x0, ref, step, n_steps, fpar=fp, save_every=n_steps)
 
-            tm, last = interleaved({"floor": batch_floor(loop, n_steps), "batch": run}, repeat)
-            rs = b * n_steps
-            finite = bool(np.all(np.isfinite(last["batch"].x)))
-            rows.append(
-                {
-                    "B": b,
-                    "threads": nt,
-                    "steps": n_steps,
-                    "us_per_run_step": 1e6 * tm["batch"].wall / rs,
-                    "floor_us_per_run_step": 1e6 * tm["floor"].wall / rs,
-                    "ratio_to_floor": tm["batch"].wall / tm["floor"].wall,
-                    "cpu_us_per_run_step": 1e6 * tm["batch"].cpu / rs,
-                    "finite": finite,
-                }
-            )
+                fns = {"floor": batch_floor(loop, n_steps), "batch": run}
+                tm, last = interleaved(fns, repeat)
+                rs = b * n_steps
+                rows.append(
+                    {
+                        "plant": kind.value,
+                        "B": b,
+                        "threads": nt,
+                        "steps": n_steps,
+                        "us_per_run_step": 1e6 * tm["batch"].wall / rs,
+                        "floor_us_per_run_step": 1e6 * tm["floor"].wall / rs,
+                        "ratio_to_floor": tm["batch"].wall / tm["floor"].wall,
+                        "cpu_us_per_run_step": 1e6 * tm["batch"].cpu / rs,
+                        "finite": bool(np.all(np.isfinite(last["batch"].x))),
+                    }
+                )
     return rows

@@ -14,7 +14,7 @@ Items (each measured in one run beside its reference; ratios printed):
 3. naive reference: scipy RK45 (ode45) on the closed-loop RHS, capped in wall time,
    speed-up and accuracy against RK4 at h / 4 next to ours;
 4. batched: B = 1, 10, 100, 1000 runs of paper_a in lockstep (abaInParallel);
-5. scaling: cost per step of chains of 2..12 modules; and the 7-DOF assembly.
+5. scaling: cost per step of chains of 2..12 modules; and the 7-DOF assembly (5 s).
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results/bench.json", help="JSON output file")
     p.add_argument("--quick", action="store_true", help="shorter runs (a smoke test)")
     p.add_argument(
-        "--naive-budget", type=float, default=40.0, help="wall-time cap of the naive RK45 run [s]"
+        "--naive-budget", type=float, default=30.0, help="wall-time cap of the naive RK45 run [s]"
     )
     p.add_argument("--repeat", type=int, default=3, help="repeats per figure (best is kept)")
     p.add_argument("--threads", default="1,2", help="thread counts for the batched item")
@@ -95,11 +95,11 @@ def run(args: argparse.Namespace) -> dict:
     print("[4] batched ...", flush=True)
     threads = tuple(int(t) for t in args.threads.split(","))
     out["batched"] = batched.bench_batched(
-        case, (1, 10, 100, 1000), h, 20_000 if q else 200_000, threads, rep
+        case, (1, 10, 100, 1000), h, 10_000 if q else 100_000, threads, min(rep, 2)
     )
     print("[5] 7-DOF assembly and scaling 2..12 DOF ...", flush=True)
     out["arm7"] = single.bench_single(
-        setups.shipped("arm7_redundant"), 2.0 if q else 20.0, h, 1 if q else 2
+        setups.shipped("arm7_redundant"), 1.0 if q else 5.0, h, 1 if q else 2
     )
     out["scaling"] = scaling.bench_scaling(tuple(range(2, 13)), 0.05 if q else 0.5, h, rep)
     out["load_average_end"] = load_average()
@@ -177,7 +177,7 @@ def table(r: dict) -> str:
     )
     for row in r["batched"]:
         lines.append(
-            f"  {row['threads']:7d} {row['B']:6d} {row['steps']:7d} "
+            f"  {row['plant']:9s} {row['threads']:7d} {row['B']:6d} {row['steps']:7d} "
             f"{row['us_per_run_step']:12.3f} {row['floor_us_per_run_step']:18.3f} "
             f"{row['ratio_to_floor']:6.2f}"
         )
@@ -191,8 +191,13 @@ def table(r: dict) -> str:
             f"  {a7['duration_s']:g} s simulated in {a7['fast']['wall_s']:.3f} s: "
             f"real-time factor {a7['real_time_factor']:.1f} (target >= 3); "
             f"{a7['us_per_step']:.2f} us/step, floor {a7['floor_us_per_step']:.2f} "
-            f"us/step, ratio {a7['ratio_to_floor']:.2f}"
+            f"us/step, ratio {a7['ratio_to_floor']:.2f} (compiled plant)"
         )
+        lines.append(
+            f"  pin.aba per stage: real-time factor {a7['pin_real_time_factor']:.1f}, "
+            f"{a7['pin_us_per_step']:.2f} us/step, ratio {a7['pin_ratio_to_floor']:.2f}"
+        )
+        lines.append(f"  max |e_i| after 5 s: {a7['max_abs_e_after_5s_rad']}")
     sc = r["scaling"]
     lines.append("")
     lines.append("== scaling: chains of n joint + link modules ==")

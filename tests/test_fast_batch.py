@@ -9,7 +9,7 @@ from modarm.control.decentralized import DecentralizedController
 from modarm.control.params import ControllerParams
 from modarm.errors import SimulationDivergedError
 from modarm.fast import BatchLoop, batch_fpar, fast_loop, pack_controller
-from modarm.fast.loop import reference_sampler
+from modarm.fast.loop import PlantKind, reference_sampler
 from modarm.paths import ASSEMBLIES_DIR
 from modarm.robot import load_robot
 from modarm.sim import SimulationConfig
@@ -21,8 +21,16 @@ def robot():
     return load_robot(ASSEMBLIES_DIR / "paper_a.yaml")
 
 
-@pytest.mark.parametrize(("threads", "n_steps"), [(1, 2000), (2, 100)])
-def test_batch_equals_independent_runs(robot, threads, n_steps):
+@pytest.mark.parametrize(
+    ("plant_kind", "threads", "n_steps"),
+    [
+        (PlantKind.PINOCCHIO, 1, 2000),
+        (PlantKind.PINOCCHIO, 2, 100),
+        (PlantKind.COMPILED, 1, 2000),
+        (PlantKind.COMPILED, 2, 2000),
+    ],
+)
+def test_batch_equals_independent_runs(robot, plant_kind, threads, n_steps):
     plant = robot.plant
     ctrl = DecentralizedController(paper_reference_a())
     pk = pack_controller(ctrl, plant)
@@ -34,7 +42,7 @@ def test_batch_equals_independent_runs(robot, threads, n_steps):
     params = [ControllerParams(k=(float(k1), float(k2))) for k1, k2 in gains]
     fp = batch_fpar(params, plant.damping, plant.coulomb, pk)
     step, every = 5e-5, 10
-    loop = BatchLoop(plant.model, pk, b, num_threads=threads)
+    loop = BatchLoop(plant.model, pk, b, num_threads=threads, plant=plant_kind)
     res = loop.run(x0, reference_sampler(ctrl.reference), step, n_steps, fpar=fp, save_every=every)
     cfg = SimulationConfig(
         duration=n_steps * step,
@@ -76,11 +84,14 @@ def test_batch_with_per_run_references(robot):
         assert np.abs(res.x[i, :, :2] - single.q).max() <= 1e-9
 
 
-def test_batch_divergence_names_the_run(robot):
+@pytest.mark.parametrize("plant_kind", [PlantKind.PINOCCHIO, PlantKind.COMPILED])
+def test_batch_divergence_names_the_run(robot, plant_kind):
     plant = robot.plant
     ctrl = DecentralizedController(paper_reference_a())
     pk = pack_controller(ctrl, plant)
     x0 = np.tile(np.concatenate(([2.0, 2.0], [0.0, 0.0], ctrl.initial_state())), (3, 1))
     x0[2, 4:] = np.nan
     with pytest.raises(SimulationDivergedError, match="run 2"):
-        BatchLoop(plant.model, pk, 3).run(x0, reference_sampler(ctrl.reference), 5e-5, 10)
+        BatchLoop(plant.model, pk, 3, plant=plant_kind).run(
+            x0, reference_sampler(ctrl.reference), 5e-5, 10
+        )

@@ -19,8 +19,10 @@ import pinocchio as pin
 
 from modarm.errors import DimensionError, SimulationDivergedError
 from modarm.fast import kernels as K
+from modarm.fast.aba import W_SIZE, compile_model
+from modarm.fast.compiled import run_batch_chunk
 from modarm.fast.layout import Packed
-from modarm.fast.loop import CHUNK, step_grid
+from modarm.fast.loop import CHUNK, PlantKind, step_grid
 
 BatchRefGrid = Callable[[np.ndarray], np.ndarray]
 """Vectorised reference: times (G,) [s] -> (G, 3n) shared, or (B, G, 3n) one per run."""
@@ -51,10 +53,20 @@ class BatchLoop:
         packed: controller layout shared by all runs.
         batch: number of runs B.
         num_threads: threads of ``abaInParallel`` and of the numba kernels.
+        plant: ``PlantKind.PINOCCHIO`` (default): one ``abaInParallel`` call per RK4 stage
+            for all runs, between numba kernels for the controller; ``PlantKind.COMPILED``:
+            the compiled ABA, every run's whole chunk of steps on one thread (no Python
+            per stage; :mod:`modarm.fast.compiled`); ``AUTO`` is PINOCCHIO here.
     """
 
     def __init__(
-        self, model: pin.Model, packed: Packed, batch: int, *, num_threads: int = 1
+        self,
+        model: pin.Model,
+        packed: Packed,
+        batch: int,
+        *,
+        num_threads: int = 1,
+        plant: PlantKind = PlantKind.PINOCCHIO,
     ) -> None:
         if batch < 1:
             raise DimensionError("batch", ">= 1", (batch,))
@@ -73,6 +85,11 @@ class BatchLoop:
         self.A = np.zeros((batch, n))
         # Fortran (n, B) views for abaInParallel: the transposes of the C (B, n) buffers
         self.Qf, self.Vf, self.Tf, self.Af = self.Q.T, self.V.T, self.T.T, self.A.T
+        self.plant_kind = PlantKind.PINOCCHIO if plant is PlantKind.AUTO else plant
+        self.cm = compile_model(model) if self.plant_kind is PlantKind.COMPILED else None
+        if self.cm is not None:
+            self.WK = np.zeros((batch, self.cm.n, W_SIZE))
+            self.ACC = np.zeros((batch, 12))
 
     def plant(self) -> None:
         """A = ABA(Q, V, T) for all runs, in place."""
@@ -137,6 +154,10 @@ class BatchLoop:
                 xs[:, 0] = self.X
                 us[:, 0] = self.U
                 started = True
+            if self.cm is not None:
+                self._compiled_chunk(m, done, h, ref, fp, xs, us, save_every)
+                done += m
+                continue
             for kk in range(m):
                 self.plant()
                 st(0, h, 3 * kk + 1, self.A, wb, ref, fp, *bufs)
@@ -161,3 +182,35 @@ class BatchLoop:
             done += m
         t = np.arange(n_save) * save_every * h
         return BatchResult(t=t, x=xs, u=us, steps=n_steps)
+
+    def _compiled_chunk(self, m, done, h, ref, fp, xs, us, every) -> None:
+        cm = self.cm
+        status = np.zeros(self.batch, dtype=np.int64)
+        run_batch_chunk(
+            m,
+            done,
+            h,
+            self.WB,
+            fp,
+            self.packed.ipar,
+            ref,
+            xs,
+            us,
+            every,
+            cm.parent,
+            cm.kind,
+            cm.fm,
+            cm.gravity,
+            self.WK,
+            self.ACC,
+            status,
+        )
+        bad = np.flatnonzero(status)
+        if bad.size:
+            b = int(bad[0])
+            raise SimulationDivergedError(
+                f"run {b}: non-finite state",
+                time=int(status[b]) * h,
+                joint=f"run {b}",
+                quantity="x",
+            )
