@@ -29,6 +29,8 @@ from pathlib import Path
 if __package__ in (None, ""):  # ``python bench/run.py``
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+import numpy as np  # noqa: E402
+
 from bench import batched, naive, scaling, setups, single  # noqa: E402
 from bench.timing import load_average  # noqa: E402
 
@@ -142,7 +144,10 @@ def table(r: dict) -> str:
         f"{s['ratio_to_floor']:.2f} wall, {s['ratio_to_floor_cpu']:.2f} CPU "
         "(target <= 3)"
     )
-    lines.append(f"  max |e_i| over [5, 20] s: {s['max_abs_e_after_5s_rad']} rad")
+    lines.append(
+        f"  max |e_i| over [{s['max_abs_e_from_s']:g}, {s['duration_s']:g}] s: "
+        f"{np.round(s['max_abs_e_after_5s_rad'], 5).tolist()} rad"
+    )
     rb = r["reference_backend"]
     lines.append(
         f"  reference backend: {rb['reference_us_per_step']:.1f} us/step vs fast "
@@ -197,7 +202,10 @@ def table(r: dict) -> str:
             f"  pin.aba per stage: real-time factor {a7['pin_real_time_factor']:.1f}, "
             f"{a7['pin_us_per_step']:.2f} us/step, ratio {a7['pin_ratio_to_floor']:.2f}"
         )
-        lines.append(f"  max |e_i| after 5 s: {a7['max_abs_e_after_5s_rad']}")
+        lines.append(
+            f"  max |e_i| over [{a7['max_abs_e_from_s']:g}, {a7['duration_s']:g}] s: "
+            f"{np.round(a7['max_abs_e_after_5s_rad'], 5).tolist()} rad"
+        )
     sc = r["scaling"]
     lines.append("")
     lines.append("== scaling: chains of n joint + link modules ==")

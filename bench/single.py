@@ -74,7 +74,8 @@ def bench_single(case: Case, duration: float, step: float, repeat: int) -> dict:
         "pin_ratio_to_floor_cpu": fp.cpu / fl.cpu,
         "pin_us_per_step": 1e6 * fp.wall / cfg.n_steps,
         "max_abs_dq_compiled_vs_pin_rad": dev,
-        "max_abs_e_after_5s_rad": max_error(case, out) if duration > 5.0 else None,
+        "max_abs_e_from_s": min(5.0, duration / 4),
+        "max_abs_e_after_5s_rad": max_error(case, out, min(5.0, duration / 4)),
     }
 
 

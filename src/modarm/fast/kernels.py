@@ -147,17 +147,23 @@ def _log_grades(x, F, fr, o, m, W, w0):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _normalise(W, w0, m):
-    """xi = w / sum(w) in place (eq. 10-12); False if nothing fired (sum <= 1e-300)."""
+def _normalise_dot(W, w0, m, yr, t0):
+    """xi = w / sum(w) in place and theta^T xi with theta = W[yr, t0:t0+m] (eq. 10-12).
+
+    Returns (fired, theta^T xi); fired is False (and nothing is changed) if sum(w) <= 1e-300.
+    """
     tot = 0.0
     for k in range(m):
         tot += W[8, w0 + k]
     if tot > 1e-300:
         inv = 1.0 / tot
+        acc = 0.0
         for k in range(m):
-            W[8, w0 + k] = W[8, w0 + k] * inv
-        return True
-    return False
+            v = W[8, w0 + k] * inv
+            W[8, w0 + k] = v
+            acc += W[yr, t0 + k] * v
+        return True, acc
+    return False, 0.0
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -240,7 +246,11 @@ def control(W, yr, dr, R, rr, F, fr, ipar):
         # xi_f: product inference over the rule base (10)
         for r in range(nr):
             W[8, wf + r] = W[8, wq + ipar[ra + r]] * W[8, wqd + ipar[rb + r]]
-        if not _normalise(W, wf, nr):
+        tf = z0 + ipar[of + i]
+        tg = z0 + ipar[og + i]
+        tp = z0 + ipar[op + i]
+        ok, f_hat = _normalise_dot(W, wf, nr, yr, tf)  # (10)
+        if not ok:
             if kq == KIND_GAUSSIAN:
                 _log_grades(q, F, fr, o_q, mq, W, wq)
                 _log_grades(qd, F, fr, o_qd, mqd, W, wqd)
@@ -251,26 +261,25 @@ def control(W, yr, dr, R, rr, F, fr, ipar):
             else:
                 for r in range(nr):
                     W[8, wf + r] = 0.0
-        if not _normalise(W, wq, mq):
+            f_hat = _dot(W, yr, tf, wf, nr)
+        ok, g_hat = _normalise_dot(W, wq, mq, yr, tg)  # (11)
+        if not ok:
             if kq == KIND_GAUSSIAN:
                 _log_grades(q, F, fr, o_q, mq, W, wq)
                 _softmax(W, wq, mq)
             else:
                 for k in range(mq):
                     W[8, wq + k] = 0.0
-        if not _normalise(W, ws, ms):
+            g_hat = _dot(W, yr, tg, wq, mq)
+        ok, p_hat = _normalise_dot(W, ws, ms, yr, tp)  # (12)
+        if not ok:
             if ks == KIND_GAUSSIAN:
                 _log_grades(abs_s, F, fr, o_s, ms, W, ws)
                 _softmax(W, ws, ms)
             else:
                 for k in range(ms):
                     W[8, ws + k] = 0.0
-        tf = z0 + ipar[of + i]
-        tg = z0 + ipar[og + i]
-        tp = z0 + ipar[op + i]
-        f_hat = _dot(W, yr, tf, wf, nr)  # (10)
-        g_hat = _dot(W, yr, tg, wq, mq)  # (11)
-        p_hat = _dot(W, yr, tp, ws, ms)  # (12)
+            p_hat = _dot(W, yr, tp, ws, ms)
         u_a = -s / F[fr, b + F_R]  # (26)
         g_min = F[fr, b + F_G_MIN]
         g_div = g_hat if not proj or g_hat >= g_min else g_min
