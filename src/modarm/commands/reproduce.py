@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from modarm import plots
@@ -57,6 +58,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--configs", nargs="+", choices=CONFIGS, default=list(CONFIGS))
     parser.add_argument("--fuzzy-only", action="store_true", help="skip the baselines")
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=2,
+        help="runs in parallel worker processes (1 = in this process)",
+    )
 
 
 def _fmt(v) -> str:
@@ -90,73 +97,80 @@ def table_markdown(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def run_one(
+    name: str, index: int, out: str, cfg: SimulationConfig, cfg_base: SimulationConfig
+) -> tuple[dict | None, bool, str]:
+    """One (configuration, controller) run with its files; returns (row, failed, log)."""
+    case = paper_case(name)
+    choice = COMPARISON[index]
+    d = Path(out) / name
+    ctrl = build_controller(choice, case)
+    run_cfg = cfg if choice.kind is ControllerKind.FUZZY else cfg_base
+    start = time.perf_counter()
+    failed = False
+    try:
+        res = simulate(
+            case.robot.plant,
+            ctrl,
+            case.q0,
+            case.qd0,
+            run_cfg,
+            robot=case.robot,
+            extra={"case": name, "label": choice.label},
+        )
+        status = "ok"
+    except SimulationDivergedError as err:
+        res, status = getattr(err, "partial", None), f"diverged: {err}"
+        failed = choice.kind is ControllerKind.FUZZY
+    log = [f"{name} {choice.label}: {status} ({time.perf_counter() - start:.1f} s wall)"]
+    if res is None:
+        return None, failed, "\n".join(log)
+    res.save(d / choice.label)
+    row = {"config": name, "controller": choice.label, "status": status, "metrics": res.metrics()}
+    title = f"{name}: {choice.label}"
+    if choice.kind is ControllerKind.FUZZY and isinstance(ctrl, DecentralizedController):
+        dec = Decomposition.from_plant(case.robot.plant)
+        plots.plot_tracking(
+            res, d / "fig_tracking.png", f"Tracking performance of configuration {name[-1]}"
+        )
+        plots.plot_error(res, d / "fig_error.png", f"{title}: tracking error")
+        plots.plot_torque(res, d / "fig_torque.png", f"{title}: torque")
+        plots.plot_learned(
+            res, ctrl, dec, d / "fig_learned.png", f"{title}: fuzzy systems vs true f_i, g_i"
+        )
+        rep = hinf_check(res, case.robot.plant, ctrl, dec, stride=10).to_dict()
+        (d / "hinf.json").write_text(json.dumps(rep, indent=2))
+        row["hinf"] = rep
+        log.append(
+            f"  eq. (44): lhs {rep['lhs_T']:.6g} <= rhs {rep['rhs_T']:.6g}, "
+            f"margin {rep['margin_T']:.4g}, holds = {rep['holds']}"
+        )
+    else:
+        plots.plot_tracking(res, d / f"fig_tracking_{choice.label}.png", title)
+    return row, failed, "\n".join(log)
+
+
 def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     cfg = SimulationConfig(duration=args.duration, step=args.step, backend=Backend(args.backend))
     cfg_base = SimulationConfig(duration=args.duration, step=args.baseline_step)
-    choices = COMPARISON[:1] if args.fuzzy_only else COMPARISON
-    rows: list[dict] = []
-    failures = 0
-    for name in args.configs:
-        case = paper_case(name)
-        d = out / name
-        dec = Decomposition.from_plant(case.robot.plant)
-        for choice in choices:
-            ctrl = build_controller(choice, case)
-            start = time.perf_counter()
-            try:
-                run_cfg = cfg if choice.kind is ControllerKind.FUZZY else cfg_base
-                res = simulate(
-                    case.robot.plant,
-                    ctrl,
-                    case.q0,
-                    case.qd0,
-                    run_cfg,
-                    robot=case.robot,
-                    extra={"case": name, "label": choice.label},
-                )
-                status = "ok"
-            except SimulationDivergedError as err:
-                res, status = getattr(err, "partial", None), f"diverged: {err}"
-                if choice.kind is ControllerKind.FUZZY:
-                    failures += 1
-            wall = time.perf_counter() - start
-            print(f"{name} {choice.label}: {status} ({wall:.1f} s wall)", flush=True)
-            if res is None:
-                continue
-            res.save(d / choice.label)
-            row = {
-                "config": name,
-                "controller": choice.label,
-                "status": status,
-                "metrics": res.metrics(),
-            }
-            title = f"{name}: {choice.label}"
-            if choice.kind is ControllerKind.FUZZY:
-                plots.plot_tracking(
-                    res, d / "fig_tracking.png", f"Tracking performance of configuration {name[-1]}"
-                )
-                plots.plot_error(res, d / "fig_error.png", f"{title}: tracking error")
-                plots.plot_torque(res, d / "fig_torque.png", f"{title}: torque")
-                if isinstance(ctrl, DecentralizedController):
-                    plots.plot_learned(
-                        res,
-                        ctrl,
-                        dec,
-                        d / "fig_learned.png",
-                        f"{title}: fuzzy systems vs true f_i, g_i",
-                    )
-                    rep = hinf_check(res, case.robot.plant, ctrl, dec, stride=10).to_dict()
-                    (d / "hinf.json").write_text(json.dumps(rep, indent=2))
-                    row["hinf"] = rep
-                    print(
-                        f"  eq. (44): lhs {rep['lhs_T']:.6g} <= rhs {rep['rhs_T']:.6g}, "
-                        f"margin {rep['margin_T']:.4g}, holds = {rep['holds']}"
-                    )
-            else:
-                plots.plot_tracking(res, d / f"fig_tracking_{choice.label}.png", title)
-            rows.append(row)
+    n_choices = 1 if args.fuzzy_only else len(COMPARISON)
+    tasks = [(name, k) for name in args.configs for k in range(n_choices)]
+    results: dict[tuple[str, int], tuple] = {}
+    if args.jobs > 1:
+        # independent runs in worker processes (standard library pool, results in order)
+        with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+            futs = {pool.submit(run_one, n, k, str(out), cfg, cfg_base): (n, k) for n, k in tasks}
+            for fut in as_completed(futs):
+                results[futs[fut]] = fut.result()
+                print(results[futs[fut]][2], flush=True)
+    else:
+        for n, k in tasks:
+            results[(n, k)] = run_one(n, k, str(out), cfg, cfg_base)
+            print(results[(n, k)][2], flush=True)
+    rows = [results[t][0] for t in tasks if results[t][0] is not None]
+    failures = sum(1 for t in tasks if results[t][1])
     md = table_markdown(rows)
     (out / "table.md").write_text(md)
     (out / "table.json").write_text(json.dumps(rows, indent=2))
