@@ -110,7 +110,9 @@ def test_fuzzy_systems_barely_move_in_20_s(paper_runs, name):
 
 def test_reproduce_command_writes_figures_and_table(tmp_path):
     out = tmp_path / "repro"
-    rc = cli_main(["reproduce", "--out", str(out), "--duration", "0.3", "--backend", "fast"])
+    rc = cli_main(
+        ["reproduce", "--out", str(out), "--duration", "0.3", "--backend", "fast", "--jobs", "1"]
+    )
     assert rc == 0
     rows = json.loads((out / "table.json").read_text())
     assert {(r["config"], r["controller"]) for r in rows} == {
