@@ -290,18 +290,21 @@ def aba_rows(parent, kind, fm, gravity, W, yr, tr, orow, wk, acc):
             wk[i, W_X + 6 * m + 3] = -(e1 * t2 - e2 * t1)
             wk[i, W_X + 6 * m + 4] = -(e2 * t0 - e0 * t2)
             wk[i, W_X + 6 * m + 5] = -(e0 * t1 - e1 * t0)
+        # (X[3:6, 0:3] = 0, and the result is symmetric: only k >= r is formed)
         for r in range(6):
             for k in range(6):
                 s = 0.0
-                for m in range(6):
+                for m in range(3 if k < 3 else 6):
                     s += wk[i, W_IA + 6 * r + m] * wk[i, W_X + 6 * m + k]
                 wk[i, W_T + 6 * r + k] = s
         for r in range(6):
-            for k in range(6):
+            for k in range(r, 6):
                 s = 0.0
-                for m in range(6):
+                for m in range(3 if r < 3 else 6):
                     s += wk[i, W_X + 6 * m + r] * wk[i, W_T + 6 * m + k]
                 wk[p, W_IA + 6 * r + k] += s
+                if k != r:
+                    wk[p, W_IA + 6 * k + r] += s
     # pass 3
     for i in range(n):
         p = parent[i]
