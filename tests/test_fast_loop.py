@@ -162,15 +162,75 @@ def test_simulate_backend_fast(paper_a):
         assert np.abs(res.q - ref.q).max() <= TOL_Q
 
 
-def test_unsupported_cases_name_the_reference_backend(paper_a):
-    ctrl = DecentralizedController(paper_reference_a())
+@pytest.mark.parametrize("robot_name", ["paper_a", "arm3"])
+def test_sampled_mode_matches_reference(paper_a, arm3, robot_name):
+    """Zero-order hold at T_s = 4 h, z by explicit Euler per sample; N not a multiple of 4.
+
+    (With the held sgn(s_i), a sample at which s_i is within rounding of 0 would flip the
+    torque by 2 p_hat / g_hat: a discontinuity of the law, not a discrepancy. The settings
+    here have no such sample; in continuous mode the RK4 stages smooth such flips out.)
+    """
+    robot = paper_a if robot_name == "paper_a" else arm3
+    plant = robot.plant
+    traj = (
+        paper_reference_a()
+        if robot_name == "paper_a"
+        else default_reference(plant.lower_limits, plant.upper_limits)
+    )
+    ctrl = DecentralizedController(traj)
+    q0 = traj.evaluate(0.0)[0] + 0.4
+    x0 = _x0(ctrl, q0)
     cfg = SimulationConfig(
-        duration=0.01,
+        duration=0.20115,
+        step=5e-5,
         mode=ControlMode.SAMPLED,
-        control_period=1e-3,
-        step=1e-4,
-        backend=Backend.FAST,
+        control_period=2e-4,
+        record_every=3,
+        state_record_every=7,
+        check_every=5,
         progress=False,
     )
+    assert cfg.n_steps % cfg.substeps
+    ref = run_reference_loop(plant, ctrl, x0, cfg)
+    out = fast_loop(plant, ctrl, x0, cfg)
+    _compare(ref, out)
+    # the torque is held over each sample period (4 steps): record every step to see it
+    cfg1 = dataclasses.replace(cfg, duration=0.002, record_every=1)
+    tau = fast_loop(plant, ctrl, x0, cfg1).tau[:-1].reshape(-1, 4, plant.n)
+    assert np.all(tau == tau[:, :1]) and np.any(tau[1:, 0] != tau[:-1, 0])
+
+
+def test_sampled_non_finite_torque_is_reported(paper_a):
+    ctrl = DecentralizedController(paper_reference_a())
+    x0 = _x0(ctrl, np.array([2.0, 2.0]))
+    x0[4:] = np.nan
+    cfg = SimulationConfig(
+        duration=0.01, step=1e-4, mode=ControlMode.SAMPLED, control_period=5e-4, progress=False
+    )
+    with pytest.raises(SimulationDivergedError) as e_ref:
+        run_reference_loop(paper_a.plant, ctrl, x0, cfg)
+    with pytest.raises(SimulationDivergedError) as e_fast:
+        fast_loop(paper_a.plant, ctrl, x0, cfg)
+    r, f = e_ref.value, e_fast.value
+    assert (f.time, f.joint, f.quantity) == (r.time, r.joint, r.quantity) == (0.0, r.joint, "tau")
+    assert f.partial.t.size == r.partial.t.size == 0
+
+
+def test_other_controllers_name_the_reference_backend(paper_a):
+    from modarm.control.baselines import PDController
+
+    ctrl = PDController(paper_reference_a(), 4.0, 10.0)
+    cfg = SimulationConfig(duration=0.01, backend=Backend.FAST, progress=False)
     with pytest.raises(SimulationError, match="REFERENCE"):
         simulate(paper_a.plant, ctrl, [2.0, 2.0], config=cfg)
+    cfg = SimulationConfig(
+        duration=0.01, mode=ControlMode.SAMPLED, control_period=1e-3, step=1e-4, progress=False
+    )
+    with pytest.raises(NotImplementedError, match="compiled plant"):
+        fast_loop(
+            paper_a.plant,
+            DecentralizedController(paper_reference_a()),
+            _x0(DecentralizedController(paper_reference_a()), np.array([2.0, 2.0])),
+            cfg,
+            plant_kind=PlantKind.PINOCCHIO,
+        )

@@ -27,6 +27,7 @@ import pinocchio as pin
 
 from modarm.errors import DimensionError, SimulationDivergedError
 from modarm.fast import kernels as K
+from modarm.fast.compiled import ST_TAU
 from modarm.fast.layout import Packed, pack_controller
 from modarm.sim.config import ControlMode, SimulationConfig
 from modarm.sim.output import LoopOutput
@@ -119,7 +120,7 @@ def run_packed(
         packed: controller arrays (:func:`modarm.fast.layout.pack_params`).
         x0: initial closed-loop state [q0, qd0, z0], shape (2n + nz,).
         reference: vectorised reference sampler (see :data:`RefSampler`).
-        config: step, duration, recording, divergence bounds (CONTINUOUS mode).
+        config: step, duration, recording, divergence bounds (CONTINUOUS or SAMPLED mode).
         plant: how the plant is evaluated (see :class:`PlantKind`).
 
     Raises:
@@ -142,9 +143,15 @@ def run_packed(
     zrec = np.zeros((n_zrec, nz))
     W = np.zeros((9, max(ns, packed.scratch)))
     W[0, :ns] = x0
-    chunk_fn = _compiled_chunks(model, W, fpar, ipar, h, rec, zrec, lim, plant)
-    if chunk_fn is None:
-        chunk_fn = _pinocchio_chunks(model, W, fpar, ipar, h, rec, zrec, lim)
+    sampled = config.mode is ControlMode.SAMPLED
+    if sampled:
+        chunk_fn, final_fn = _sampled_chunks(
+            model, W, fpar, ipar, h, config.substeps, rec, zrec, lim, plant
+        )
+    else:
+        chunk_fn = _compiled_chunks(model, W, fpar, ipar, h, rec, zrec, lim, plant)
+        if chunk_fn is None:
+            chunk_fn = _pinocchio_chunks(model, W, fpar, ipar, h, rec, zrec, lim)
     bar = _progress(config)
     done = 0
     status = 0
@@ -155,7 +162,7 @@ def run_packed(
             ref = np.ascontiguousarray(reference(step_grid(done, m, h)), dtype=float)
             if ref.shape != (3 * m + 1, 3 * n):
                 raise DimensionError("reference(t)", (3 * m + 1, 3 * n), ref.shape)
-            if done == 0:
+            if done == 0 and not sampled:
                 K.start(W, fpar, ipar, ref)
                 rec[0, : 2 * n] = x0[: 2 * n]
                 rec[0, 2 * n :] = W[7, :n]
@@ -165,6 +172,12 @@ def run_packed(
                 k_fail = done + steps
                 break
             done += m
+            if sampled and done == n_steps:
+                # k = N: the sample (if due), then the last record, as the reference loop
+                status = final_fn(n_steps, ref, 3 * m)
+                if status:
+                    k_fail = n_steps
+                    break
             if bar is not None:
                 bar.update(m)
     finally:
@@ -172,6 +185,15 @@ def run_packed(
             bar.close()
     if status:
         _raise(status, k_fail, h, n, W, names, rec, zrec, rec_every, z_every)
+    if sampled:
+        rec[-1, : 2 * n] = W[0, : 2 * n]
+        rec[-1, 2 * n :] = W[7, :n]
+        zrec[-1] = W[0, 2 * n : ns]
+        if n_steps % check:
+            _final_check(
+                W, n, reference, n_steps * h, config, names, rec, zrec, rec_every, z_every, n_steps
+            )
+        return _output(rec, zrec, rec_every, z_every, n_steps, h, n, n_rec, n_zrec)
     # the last record (k = n_steps) when it does not fall on the recording grid
     if n_steps % rec_every:
         rec[-1, : 2 * n] = W[0, : 2 * n]
@@ -207,6 +229,33 @@ def _compiled_chunks(model, W, fpar, ipar, h, rec, zrec, lim, plant):
         return fn(m, done, h, W, fpar, ipar, ref, *tail)
 
     return chunks
+
+
+def _sampled_chunks(model, W, fpar, ipar, h, sub, rec, zrec, lim, plant):
+    """Chunk runner and final sample for SAMPLED mode (compiled plant only)."""
+    from modarm.fast.aba import UnsupportedJointError, compile_model
+    from modarm.fast.compiled import run_sampled_chunk, sample_controller
+
+    if plant is PlantKind.PINOCCHIO:
+        raise NotImplementedError("the fast path runs SAMPLED mode on the compiled plant only")
+    try:
+        cm = compile_model(model)
+    except UnsupportedJointError as err:
+        raise NotImplementedError(f"SAMPLED mode needs the compiled plant: {err}") from err
+    wk, acc = cm.work(), np.zeros(12)
+    tail = (rec, zrec, lim, cm.parent, cm.kind, cm.fm, cm.gravity, wk, acc)
+    r_tmp = np.zeros((4, 3 * int(ipar[K.I_N])))
+    fn = entry_point(run_sampled_chunk, 0, 0, h, sub, W.copy(), fpar, ipar, r_tmp, *tail)
+
+    def chunks(m: int, done: int, ref: np.ndarray) -> tuple[int, int]:
+        return fn(m, done, h, sub, W, fpar, ipar, ref, *tail)
+
+    def final(n_steps: int, ref: np.ndarray, row: int) -> int:
+        if n_steps % sub:
+            return 0
+        return int(sample_controller(row, W, fpar, ipar, ref))
+
+    return chunks, final
 
 
 def _pinocchio_chunks(model, W, fpar, ipar, h, rec, zrec, lim):
@@ -283,6 +332,9 @@ def _raise(status, k, h, n, W, names, rec, zrec, rec_every, z_every) -> None:
         bad = ~np.isfinite(x)
         j = int(np.argmax(bad[:n] | bad[n:])) if bad.any() else 0
         msg, quantity = "non-finite state", "q/qd" if bad.any() else "z"
+    elif kind == ST_TAU:
+        j, quantity = idx, "tau"
+        msg = "non-finite torque or adaptive rate"
     elif kind == K.ST_ERROR:
         j, quantity = idx, "q"
         msg = "|q - y_r| exceeds the bound"
@@ -331,11 +383,10 @@ def fast_loop(
     """The FAST backend of :func:`modarm.sim.simulate` (contract: :mod:`modarm.sim.backend`).
 
     Raises:
-        NotImplementedError: SAMPLED mode or a controller other than the decentralized
-            fuzzy controller (simulate then names the REFERENCE backend).
+        NotImplementedError: a controller other than the decentralized fuzzy controller,
+            or SAMPLED mode on a model the compiled plant does not cover (simulate then
+            names the REFERENCE backend).
     """
-    if config.mode is not ControlMode.CONTINUOUS:
-        raise NotImplementedError("the fast path runs CONTINUOUS mode only")
     packed = pack_controller(controller, plant)
     return run_packed(
         plant.model,
