@@ -12,7 +12,7 @@ import pytest
 import yourdfpy
 
 from modarm.export import export_urdf
-from modarm.mujoco_bridge import mujoco_dynamics, mujoco_model
+from modarm.mujoco_bridge import load_mujoco
 from modarm.robot import robot_from_urdf
 
 N_STATES = 25
@@ -113,10 +113,10 @@ def test_export_loads_in_yourdfpy(any_shipped_robot, tmp_path):
 
 def test_mujoco_agrees_on_mass_matrix_and_bias(any_shipped_robot):
     robot = any_shipped_robot
-    mj = mujoco_model(robot)
+    mj = load_mujoco(robot.plant, robot.urdf)
     worst_m = worst_b = 0.0
     for q, qd, _ in zip(*_states(robot.plant, seed=17), strict=True):
-        m, bias = mujoco_dynamics(mj, q, qd)
+        m, bias = mj.dynamics(q, qd)
         worst_m = max(worst_m, np.abs(m - robot.plant.mass_matrix(q)).max())
         worst_b = max(worst_b, np.abs(bias - robot.plant.nonlinear_effects(q, qd)).max())
     assert worst_m <= 1e-9

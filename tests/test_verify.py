@@ -13,6 +13,7 @@ from modarm.cli import main
 from modarm.commands import verify as verify_cmd
 from modarm.decomposition import LocalSplit
 from modarm.errors import ModarmError, VerificationError
+from modarm.mujoco_bridge import compare_with_mujoco
 from modarm.paths import ASSEMBLIES_DIR, example_robot_data_dir
 from modarm.plant import Plant
 from modarm.robot import load_robot
@@ -21,7 +22,6 @@ from modarm.verify import (
     Check,
     CheckKind,
     VerifyOptions,
-    compare_with_mujoco,
     sample_states,
     verify_plant,
 )

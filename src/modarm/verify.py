@@ -47,7 +47,8 @@ from modarm.decomposition import (
     estimate_interconnection_bound,
     joint_kinds,
 )
-from modarm.errors import ModarmError, VerificationError
+from modarm.errors import VerificationError
+from modarm.mujoco_bridge import compare_with_mujoco
 from modarm.plant import Plant
 
 
@@ -398,84 +399,3 @@ def verify_plant(
         split=opt.split,
         d=tuple(tuple(float(x) for x in row) for row in bound.d),
     )
-
-
-def mujoco_urdf(urdf: str) -> str:
-    """URDF text prepared for MuJoCo: visuals and collisions removed (no meshes needed) and
-    ``<mujoco><compiler discardvisual="true" balanceinertia="false" inertiafromgeom="false"/>
-    </mujoco>`` added (massless links stay massless)."""
-    from lxml import etree
-
-    from modarm.xml_safe import parse_xml
-
-    root = parse_xml(urdf.encode(), source="<urdf>")
-    for tag in ("visual", "collision"):
-        for el in list(root.iter(tag)):
-            el.getparent().remove(el)
-    for el in list(root.findall("mujoco")):
-        root.remove(el)
-    mj = etree.SubElement(root, "mujoco")
-    etree.SubElement(
-        mj, "compiler", discardvisual="true", balanceinertia="false", inertiafromgeom="false"
-    )
-    return etree.tostring(root, encoding="unicode")
-
-
-def compare_with_mujoco(
-    plant: Plant, urdf: str, q: np.ndarray, qd: np.ndarray
-) -> tuple[float, float]:
-    """max |M - M_mujoco| and max |C qd + G - qfrc_bias| over the states (B, n).
-
-    Joints are matched by name. MuJoCo joints the plant does not have (joints locked at
-    zero in the Pinocchio model) are held at q = 0, qd = 0; the plant's block of M and its
-    rows of the bias are compared.
-
-    Raises:
-        ModarmError: mujoco is not installed.
-        VerificationError: MuJoCo rejects the URDF or lacks one of the plant's joints.
-    """
-    try:
-        import mujoco
-    except ImportError as err:
-        raise ModarmError(
-            "the MuJoCo comparison needs the 'mujoco' package: pip install mujoco"
-        ) from err
-    try:
-        model = mujoco.MjModel.from_xml_string(mujoco_urdf(urdf))
-    except ValueError as err:
-        raise VerificationError(f"MuJoCo cannot load the URDF of '{plant.name}': {err}") from err
-    qadr, vadr = [], []
-    valid = [model.joint(k).name for k in range(model.njnt)]
-    for jname in plant.joint_names:
-        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, jname)
-        if jid < 0:
-            raise VerificationError(
-                f"MuJoCo model has no joint '{jname}'; its joints: {', '.join(valid)}"
-            )
-        qadr.append(int(model.jnt_qposadr[jid]))
-        vadr.append(int(model.jnt_dofadr[jid]))
-    # joints MuJoCo has but the plant does not (locked in the Pinocchio model, as the fingers
-    # of the example-robot-data Panda) stay at q = 0, qd = 0
-    model.opt.gravity[:] = plant.gravity
-    model.dof_armature[vadr] = np.asarray(plant.model.armature, dtype=float)
-    data = mujoco.MjData(model)
-    dense = np.zeros((model.nv, model.nv))
-    m_err = bias_err = 0.0
-    for k in range(q.shape[0]):
-        data.qpos[qadr] = q[k]
-        data.qvel[vadr] = qd[k]
-        mujoco.mj_forward(model, data)
-        _full_inertia(mujoco, model, data, dense)
-        m_mj = dense[np.ix_(vadr, vadr)]
-        bias = data.qfrc_bias[vadr]
-        m_err = max(m_err, float(np.abs(plant.mass_matrix(q[k]) - m_mj).max()))
-        bias_err = max(bias_err, float(np.abs(plant.nonlinear_effects(q[k], qd[k]) - bias).max()))
-    return m_err, bias_err
-
-
-def _full_inertia(mujoco, model, data, dense: np.ndarray) -> None:
-    """Dense M into ``dense``; ``mj_fullM(m, d, dst)`` in MuJoCo >= 3.3, (m, dst, qM) before."""
-    try:
-        mujoco.mj_fullM(model, data, dense)
-    except TypeError:
-        mujoco.mj_fullM(model, dense, data.qM)
