@@ -234,3 +234,19 @@ def test_other_controllers_name_the_reference_backend(paper_a):
             cfg,
             plant_kind=PlantKind.PINOCCHIO,
         )
+
+
+def test_quintic_reference_matches(arm3):
+    """The inline vectorised quintic sampler follows QuinticPointToPoint.evaluate."""
+    from modarm.fast.loop import reference_sampler
+    from modarm.trajectories import QuinticPointToPoint
+
+    tr = QuinticPointToPoint([0.1, -0.2, 0.3], [0.5, 0.2, -0.1], 0.05)
+    t = np.array([-0.01, 0.0, 0.0123, 0.025, 0.05, 0.07])
+    got = reference_sampler(tr)(t)
+    want = np.array([np.concatenate(tr.evaluate(float(v))) for v in t])
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+    ctrl = DecentralizedController(tr)
+    x0 = _x0(ctrl, np.array([0.2, -0.1, 0.2]))
+    cfg = SimulationConfig(duration=0.08, record_every=5, progress=False)
+    _compare(run_reference_loop(arm3.plant, ctrl, x0, cfg), fast_loop(arm3.plant, ctrl, x0, cfg))

@@ -75,11 +75,36 @@ def entry_point(dispatcher, *args):
 
 
 def reference_sampler(trajectory: object) -> RefSampler:
-    """Vectorised sampler over ``trajectory.sample(t)`` -> (G, 3n)."""
+    """Vectorised sampler (G,) -> (G, 3n) of ``trajectory`` (its ``sample``; quintic inline).
+
+    :class:`~modarm.trajectories.QuinticPointToPoint` samples point by point in Python,
+    so it is evaluated here with the same formulas on arrays.
+    """
+    from modarm.trajectories import QuinticPointToPoint
+
+    if isinstance(trajectory, QuinticPointToPoint):
+        return _quintic_sampler(trajectory)
 
     def sample(t: np.ndarray) -> np.ndarray:
         y, yd, ydd = trajectory.sample(t)
         return np.concatenate((y, yd, ydd), axis=1)
+
+    return sample
+
+
+def _quintic_sampler(tr) -> RefSampler:
+    q0, d, big_t = tr.q_start, tr.q_end - tr.q_start, float(tr.duration)
+
+    def sample(t: np.ndarray) -> np.ndarray:
+        t = np.asarray(t, dtype=float).reshape(-1, 1)
+        u = np.minimum(np.maximum(t / big_t, 0.0), 1.0)
+        pos = 10 * u**3 - 15 * u**4 + 6 * u**5
+        vel = (30 * u**2 - 60 * u**3 + 30 * u**4) / big_t
+        acc = (60 * u - 180 * u**2 + 120 * u**3) / big_t**2
+        outside = (t <= 0.0) | (t >= big_t)
+        vel = np.where(outside, 0.0, vel)
+        acc = np.where(outside, 0.0, acc)
+        return np.concatenate((q0 + d * pos, d * vel, d * acc), axis=1)
 
     return sample
 
