@@ -26,8 +26,9 @@ def robot():
     [
         (PlantKind.PINOCCHIO, 1, 2000),
         (PlantKind.PINOCCHIO, 2, 100),
-        (PlantKind.COMPILED, 1, 2000),
-        (PlantKind.COMPILED, 2, 2000),
+        # the compiled batched kernel costs ~45 s of numba compilation on a cold cache
+        pytest.param(PlantKind.COMPILED, 1, 2000, marks=pytest.mark.slow),
+        pytest.param(PlantKind.COMPILED, 2, 2000, marks=pytest.mark.slow),
     ],
 )
 def test_batch_equals_independent_runs(robot, plant_kind, threads, n_steps):
@@ -84,7 +85,10 @@ def test_batch_with_per_run_references(robot):
         assert np.abs(res.x[i, :, :2] - single.q).max() <= 1e-9
 
 
-@pytest.mark.parametrize("plant_kind", [PlantKind.PINOCCHIO, PlantKind.COMPILED])
+@pytest.mark.parametrize(
+    "plant_kind",
+    [PlantKind.PINOCCHIO, pytest.param(PlantKind.COMPILED, marks=pytest.mark.slow)],
+)
 def test_batch_divergence_names_the_run(robot, plant_kind):
     plant = robot.plant
     ctrl = DecentralizedController(paper_reference_a())
