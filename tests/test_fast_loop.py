@@ -50,7 +50,7 @@ def _compare(ref, out, tol=TOL_Q):
     assert out.q.shape == ref.q.shape and out.z.shape == ref.z.shape
     assert np.abs(out.q - ref.q).max() <= tol
     assert np.abs(out.qd - ref.qd).max() <= tol
-    # torque and adaptive state: same arithmetic up to rounding (tau ~ 1e2 N.m)
+    # torque and adaptive state: the same arithmetic up to rounding (tau ~ 1e2 N.m)
     assert np.abs(out.tau - ref.tau).max() <= 1e-9 * max(1.0, np.abs(ref.tau).max())
     assert np.abs(out.z - ref.z).max() <= 1e-9 * max(1.0, np.abs(ref.z).max())
 
@@ -75,7 +75,7 @@ def test_arm3_with_friction_matches_reference(arm3, plant_kind):
     ctrl = DecentralizedController(traj)
     q0 = traj.evaluate(0.0)[0] + np.array([0.3, -0.2, 0.25])
     x0 = _x0(ctrl, q0)
-    cfg = SimulationConfig(duration=0.3, record_every=3, state_record_every=11, progress=False)
+    cfg = SimulationConfig(duration=0.5, record_every=3, state_record_every=11, progress=False)
     ref = run_reference_loop(plant, ctrl, x0, cfg)
     out = fast_loop(plant, ctrl, x0, cfg, plant_kind=plant_kind)
     _compare(ref, out)
