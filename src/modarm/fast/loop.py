@@ -1,16 +1,20 @@
 """The fast closed loop of one run: classic fixed-step RK4, torque recomputed at every stage.
 
-Per RK4 step the Python loop makes 8 calls: 4 numba kernels (stage state, the whole
-decentralized controller of every joint, the RK4 combination, recording and the
-divergence checks, see :mod:`modarm.fast.kernels`) and 4 ``pinocchio.aba`` calls,
-the plant (eq. 1)::
+The RK4 step (CONTINUOUS mode, the reference loop's exact arithmetic)::
 
     k1 = F(t_k, x_k),  k2 = F(t_k + h/2, x_k + h/2 k1),  k3 = F(t_k + h/2, x_k + h/2 k2),
     k4 = F(t_k + h, x_k + h k3),  x_{k+1} = x_k + h/6 (k1 + 2 k2 + 2 k3 + k4),  t_k = k h
 
-with x = [q, qd, z] and F = [qd, ABA(q, qd, tau + friction(qd)), z'(x, t)]. No numpy
-temporary is created inside a step; the reference is sampled (vectorised) at
-t_k, t_k + h/2, t_k + h for a chunk of steps before the chunk runs.
+with x = [q, qd, z] and F = [qd, ABA(q, qd, tau + friction(qd)), z'(x, t)]. The
+reference is sampled (vectorised) at t_k, t_k + h/2, t_k + h for a chunk of steps
+before the chunk runs. Two ways to run a chunk (:class:`PlantKind`):
+
+* COMPILED: one numba call runs the whole chunk, plant included
+  (:func:`modarm.fast.compiled.run_chunk`); SAMPLED mode runs this way too;
+* PINOCCHIO: per RK4 step the Python loop makes 8 calls, 4 numba kernels (stage
+  state, the whole decentralized controller of every joint, the RK4 combination,
+  recording and the divergence checks, :mod:`modarm.fast.kernels`) and 4
+  ``pinocchio.aba`` calls, with no numpy temporary inside a step.
 
 :func:`fast_loop` has the contract of :mod:`modarm.sim.backend` (the same arguments,
 recording and divergence rules as :func:`modarm.sim.reference.run_reference_loop`).
