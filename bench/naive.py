@@ -97,7 +97,17 @@ def bench_naive(
     ours_same = deviation(fast_out.t[sel], fast_out.q[sel], fine)
     ours_full = deviation(fast_out.t, fast_out.q, fine)
     naive_err = deviation(naive.pop("_t"), naive.pop("_q"), fine)
+    t0 = min(5.0, duration / 4)
+    ref = case.controller.reference
+
+    def max_e(out):
+        sel = out.t >= t0
+        return np.abs(out.q[sel] - ref.sample(out.t[sel])[0]).max(axis=0).tolist()
+
     return {
+        "max_abs_e_window_s": [t0, duration],
+        "max_abs_e_ours": max_e(fast_out),
+        "max_abs_e_fine": max_e(fine),
         **naive,
         "fine_reference": f"fixed-step RK4 at h = {step / 4:g} s (fast loop), {w_fine:.2f} s wall",
         "naive_max_dev_rad": naive_err,

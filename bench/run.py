@@ -175,6 +175,12 @@ def table(r: dict) -> str:
         f"    fast RK4   max |q - q_fine| = {nv['ours_max_dev_rad_same_horizon']:.2e} rad "
         f"(same horizon), {nv['ours_max_dev_rad_full']:.2e} rad (whole run)"
     )
+    w0, w1 = nv["max_abs_e_window_s"]
+    lines.append(
+        f"  max |e_i| over [{w0:g}, {w1:g}] s: fast RK4 "
+        f"{np.round(nv['max_abs_e_ours'], 5).tolist()} rad, fine RK4 "
+        f"{np.round(nv['max_abs_e_fine'], 5).tolist()} rad"
+    )
     lines.append("")
     lines.append("== batched: paper_a, B runs in lockstep (abaInParallel) ==")
     lines.append(
