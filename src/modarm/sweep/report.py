@@ -69,7 +69,7 @@ def summarize(rows: list[RunRow], *, tolerance: float = DEFAULT_TOLERANCE) -> li
 
 
 def format_table(summary: list[SummaryRow], *, tolerance: float = DEFAULT_TOLERANCE) -> str:
-    """A Markdown table of the summary (errors in mrad)."""
+    """A Markdown table of the summary (errors in mrad, 3 significant digits)."""
     head = (
         f"| controller | DOF | runs | failed | diverged | converged (max err <= "
         f"{tolerance * 1e3:g} mrad) | median max err [mrad] | p95 max err [mrad] |"
@@ -78,7 +78,7 @@ def format_table(summary: list[SummaryRow], *, tolerance: float = DEFAULT_TOLERA
     for s in summary:
         lines.append(
             f"| {s.controller} | {s.dof} | {s.runs} | {s.failed} | {s.diverged} | "
-            f"{s.converged:.2f} | {s.median * 1e3:.2f} | {s.p95 * 1e3:.2f} |"
+            f"{s.converged:.2f} | {s.median * 1e3:.3g} | {s.p95 * 1e3:.3g} |"
         )
     return "\n".join(lines)
 
