@@ -127,6 +127,9 @@ def test_reproduce_command_writes_figures_and_table(tmp_path):
             assert p.stat().st_size > 10_000
             assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert (out / c / "fuzzy.npz").exists() and (out / c / "hinf.json").exists()
+        html = (out / c / "replay.html").read_text()
+        assert html.lstrip().lower().startswith("<!doctype html") or "<html" in html[:200]
+        assert "http://" not in html.split("<script")[0] and len(html) > 100_000
     md = (out / "table.md").read_text()
     assert md.count("| paper_a | fuzzy |") == 2 and "RMS e [5,20]" in md
 

@@ -9,6 +9,7 @@ computed torque with K = [4, 10] and with the fair gains), and writes to ``--out
   actual solid, one panel per joint), ``fig_error.png``, ``fig_torque.png``,
   ``fig_learned.png`` (f_hat, g_hat against the true f_i, g_i),
 * ``<config>/hinf.json`` (eq. 44 along the fuzzy run),
+* ``<config>/replay.html`` (self-contained Meshcat replay of the fuzzy run, plays offline),
 * ``table.md`` and ``table.json``: per configuration and controller, max |e| and RMS e
   over [5, 20] s per joint, |e| at t = 1, 2, 5, 10, 20 s, peak torque.
 
@@ -138,6 +139,9 @@ def run_one(
         plots.plot_learned(
             res, ctrl, dec, d / "fig_learned.png", f"{title}: fuzzy systems vs true f_i, g_i"
         )
+        from modarm.viewer.html import export_html
+
+        export_html(case.robot, res, d / "replay.html")
         rep = hinf_check(res, case.robot.plant, ctrl, dec, stride=10).to_dict()
         (d / "hinf.json").write_text(json.dumps(rep, indent=2))
         row["hinf"] = rep
