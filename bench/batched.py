@@ -56,7 +56,7 @@ def bench_batched(
                 n_steps = max(50, run_steps // b)
                 loop = BatchLoop(plant.model, pk, b, num_threads=nt, plant=kind)
                 x0, fp = batch_inputs(case, b)
-                loop.run(x0, ref, step, 2, fpar=fp)  # compile / warm up
+                loop.run(x0, ref, step, 20, fpar=fp)  # compile / warm up (threads too)
 
                 def run(loop=loop, x0=x0, fp=fp, n_steps=n_steps):
                     return loop.run(x0, ref, step, n_steps, fpar=fp, save_every=n_steps)

@@ -97,7 +97,7 @@ def run(args: argparse.Namespace) -> dict:
     print("[4] batched ...", flush=True)
     threads = tuple(int(t) for t in args.threads.split(","))
     out["batched"] = batched.bench_batched(
-        case, (1, 10, 100, 1000), h, 10_000 if q else 100_000, threads, min(rep, 2)
+        case, (1, 10, 100, 1000), h, 10_000 if q else 100_000, threads, rep
     )
     print("[5] 7-DOF assembly and scaling 2..12 DOF ...", flush=True)
     out["arm7"] = single.bench_single(
