@@ -182,10 +182,9 @@ def table(r: dict) -> str:
         f"{np.round(nv['max_abs_e_fine'], 5).tolist()} rad"
     )
     lines.append("")
-    lines.append("== batched: paper_a, B runs in lockstep (abaInParallel) ==")
-    lines.append(
-        "  threads      B   steps  us/run-step  floor us/run-step  ratio  (target <= 3 us)"
-    )
+    lines.append("== batched: paper_a, B runs in lockstep (floor: abaInParallel alone) ==")
+    lines.append("  (target <= 3 us per run-step at B = 1000, 2 DOF, controller included)")
+    lines.append("  plant      threads      B   steps  us/run-step  floor us/run-step  ratio")
     for row in r["batched"]:
         lines.append(
             f"  {row['plant']:9s} {row['threads']:7d} {row['B']:6d} {row['steps']:7d} "
