@@ -6,6 +6,7 @@ simulation on the Pinocchio forward dynamics of each generated assembly.
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import signal
@@ -49,12 +50,34 @@ def client():
         yield c
 
 
-def _worker_pids(client) -> dict[str, int]:
-    return client.run(os.getpid)
+async def _die_if_busy(path: str, dask_worker=None) -> None:
+    """On a worker: if a run is executing, note its key and this pid, then SIGKILL this process.
+
+    ``client.run`` runs this coroutine in the worker's event loop; it never awaits, so
+    the loop is blocked from the snapshot to the kill and the run cannot report its
+    result in between.
+    """
+    keys = [str(ts.key) for ts in dask_worker.state.executing]
+    if keys:
+        tmp = path + ".tmp"
+        with open(tmp, "w") as f:
+            json.dump({"pid": os.getpid(), "keys": keys}, f)
+        os.replace(tmp, path)
+        os.kill(os.getpid(), signal.SIGKILL)
 
 
-def _executing(dask_worker) -> list[str]:
-    return [str(ts.key) for ts in dask_worker.state.executing]
+def _kill_a_busy_worker(client, path) -> dict:
+    """SIGKILL one worker process while it is executing a run; returns {pid, keys}."""
+    deadline = time.monotonic() + 20.0
+    while time.monotonic() < deadline:
+        for addr in sorted(client.scheduler_info()["workers"]):
+            client.run(_die_if_busy, str(path), workers=[addr], wait=False)
+            until = time.monotonic() + 0.5
+            while time.monotonic() < until:
+                if path.exists():
+                    return json.loads(path.read_text())
+                time.sleep(0.01)
+    raise AssertionError("no worker was ever busy")
 
 
 def test_worker_killed_mid_sweep_records_every_run_exactly_once(tmp_path, assemblies):
@@ -66,26 +89,16 @@ def test_worker_killed_mid_sweep_records_every_run_exactly_once(tmp_path, assemb
     with connect(None, workers=2) as client, ResultStore(db) as store:
 
         def kill_one_worker(task, result, recorded):
-            if recorded != 4 or killed:
-                return
-            # wait until a worker is executing a run, then SIGKILL that worker process
-            deadline = time.monotonic() + 10.0
-            while time.monotonic() < deadline:
-                running = client.run(_executing)
-                busy = {addr: keys for addr, keys in running.items() if keys}
-                if busy:
-                    break
-                time.sleep(0.01)
-            addr, keys = sorted(busy.items())[0]
-            pid = _worker_pids(client)[addr]
-            os.kill(pid, signal.SIGKILL)
-            killed.update(pid=pid, keys=keys, rows_before=store.count())
+            if recorded == 4 and not killed:
+                killed.update(_kill_a_busy_worker(client, tmp_path / "killed.json"))
+                killed["rows_before"] = store.count()
 
         assert len(client.scheduler_info()["workers"]) == 2
         outcome = run_sweep(tasks, pd_work, store, client, on_record=kill_one_worker)
         assert killed, "the worker kill never happened"
         assert killed["keys"], "the killed worker was not running a run"
         assert killed["rows_before"] == 4
+        assert killed["pid"] not in client.run(os.getpid).values()  # the process is gone
         assert outcome.total == 20 and outcome.skipped == 0
         assert outcome.recorded == 20 and outcome.done == 20 and outcome.failed == 0
 
