@@ -48,6 +48,8 @@ class BatchResult:
 class BatchLoop:
     """Preallocated buffers for B runs of one model; :meth:`run` integrates them.
 
+    An instance owns its buffers (not thread-safe: one instance per thread).
+
     Args:
         model: Pinocchio model (nq == nv == n).
         packed: controller layout shared by all runs.
@@ -118,6 +120,23 @@ class BatchLoop:
         """
         import numba
 
+        before = numba.get_num_threads()
+        numba.set_num_threads(min(self.num_threads, numba.config.NUMBA_NUM_THREADS))
+        try:
+            return self._run(x0, reference, step, n_steps, fpar=fpar, save_every=save_every)
+        finally:
+            numba.set_num_threads(before)
+
+    def _run(
+        self,
+        x0: np.ndarray,
+        reference: BatchRefGrid,
+        step: float,
+        n_steps: int,
+        *,
+        fpar: np.ndarray | None = None,
+        save_every: int = 1,
+    ) -> BatchResult:
         p = self.packed
         n, ns, nb = p.n, p.ns, self.batch
         x0 = np.asarray(x0, dtype=float)
@@ -127,7 +146,6 @@ class BatchLoop:
         if fp.ndim != 2 or fp.shape[1] != p.fpar.size or fp.shape[0] not in (1, nb):
             raise DimensionError("fpar", f"(1 or {nb}, {p.fpar.size})", fp.shape)
         fp = np.ascontiguousarray(fp)
-        numba.set_num_threads(min(self.num_threads, numba.config.NUMBA_NUM_THREADS))
         self.X[:] = x0
         h = float(step)
         n_save = n_steps // save_every + 1
