@@ -31,11 +31,16 @@ from pathlib import Path
 from modarm import plots
 from modarm.control import DecentralizedController
 from modarm.decomposition import Decomposition
-from modarm.errors import SimulationDivergedError
 from modarm.hinf import hinf_check
 from modarm.results import CHECK_TIMES
-from modarm.sim import BASELINE_STEP, DEFAULT_STEP, Backend, SimulationConfig, simulate
-from modarm.sim.experiments import COMPARISON, ControllerKind, build_controller, paper_case
+from modarm.sim import BASELINE_STEP, DEFAULT_STEP, Backend, SimulationConfig
+from modarm.sim.experiments import (
+    COMPARISON,
+    ControllerKind,
+    build_controller,
+    paper_case,
+    run_case,
+)
 
 NAME = "reproduce"
 HELP = "reproduce the paper's section IV (both configurations, fuzzy + baselines)"
@@ -108,21 +113,9 @@ def run_one(
     ctrl = build_controller(choice, case)
     run_cfg = cfg if choice.kind is ControllerKind.FUZZY else cfg_base
     start = time.perf_counter()
-    failed = False
-    try:
-        res = simulate(
-            case.robot.plant,
-            ctrl,
-            case.q0,
-            case.qd0,
-            run_cfg,
-            robot=case.robot,
-            extra={"case": name, "label": choice.label},
-        )
-        status = "ok"
-    except SimulationDivergedError as err:
-        res, status = getattr(err, "partial", None), f"diverged: {err}"
-        failed = choice.kind is ControllerKind.FUZZY
+    res, error = run_case(case, choice, run_cfg, controller=ctrl)
+    status = "ok" if error is None else f"diverged: {error}"
+    failed = error is not None and choice.kind is ControllerKind.FUZZY
     log = [f"{name} {choice.label}: {status} ({time.perf_counter() - start:.1f} s wall)"]
     if res is None:
         return None, failed, "\n".join(log)

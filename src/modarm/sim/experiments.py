@@ -123,9 +123,15 @@ def run_case(
     choice: ControllerChoice,
     config: SimulationConfig,
     params: ControllerParams | None = None,
+    *,
+    controller: Controller | None = None,
 ) -> tuple[SimulationResult | None, str | None]:
-    """Run one controller on one case; returns (result, None) or (partial, error text)."""
-    ctrl = build_controller(choice, case, params)
+    """Run one controller on one case; returns (result, None) or (partial, error text).
+
+    ``controller`` (built by :func:`build_controller` from ``choice``) is used when given,
+    so the caller can inspect it afterwards; otherwise one is built here.
+    """
+    ctrl = controller if controller is not None else build_controller(choice, case, params)
     try:
         res = simulate(
             case.robot.plant,
