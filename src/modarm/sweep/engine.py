@@ -115,11 +115,14 @@ def connect(
     if scheduler is None:
         if workers < 1:
             raise SweepConfigError(f"--workers must be >= 1, got {workers}")
+        # scheduler and dashboard on loopback only; the dashboard on a free port, so
+        # that several sweeps (or test runs) never fight over 8787
         cluster = LocalCluster(
             n_workers=workers,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=None,
+            host="127.0.0.1",
+            dashboard_address="127.0.0.1:0",
         )
         try:
             client = Client(cluster)
