@@ -55,8 +55,14 @@ class ModuleFormatError(ModuleLibraryError, ValueError):
 class UnknownModuleError(ModuleLibraryError, LookupError):
     """An assembly names a module the library does not have."""
 
-    def __init__(self, name: str, valid: Iterable[str], *, source: str | None = None,
-                 instance: str | None = None):
+    def __init__(
+        self,
+        name: str,
+        valid: Iterable[str],
+        *,
+        source: str | None = None,
+        instance: str | None = None,
+    ):
         self.name = name
         self.valid = sorted(valid)
         where = f"instance '{instance}': " if instance else ""
@@ -116,8 +122,9 @@ class DuplicateInstanceError(AssemblyError, ValueError):
 class UnknownInstanceError(AssemblyError, LookupError):
     """A mate refers to a parent instance that does not exist (or comes later)."""
 
-    def __init__(self, instance: str, parent: str, valid: Iterable[str], *,
-                 source: str | None = None):
+    def __init__(
+        self, instance: str, parent: str, valid: Iterable[str], *, source: str | None = None
+    ):
         self.instance = instance
         self.parent = parent
         self.valid = sorted(valid)
@@ -131,8 +138,16 @@ class UnknownInstanceError(AssemblyError, LookupError):
 class ConnectorNotFoundError(AssemblyError, LookupError):
     """A mate names a connector the module does not declare (or cannot use that way)."""
 
-    def __init__(self, instance: str, module: str, connector: str, valid: Iterable[str], *,
-                 source: str | None = None, role: str = "connector"):
+    def __init__(
+        self,
+        instance: str,
+        module: str,
+        connector: str,
+        valid: Iterable[str],
+        *,
+        source: str | None = None,
+        role: str = "connector",
+    ):
         self.instance = instance
         self.module = module
         self.connector = connector
@@ -167,8 +182,15 @@ class ConnectorReusedError(AssemblyError, ValueError):
 class TwistNotAllowedError(AssemblyError, ValueError):
     """A mounting twist is not one of the discrete orientations the interface allows."""
 
-    def __init__(self, twist_deg: float, allowed_deg: Iterable[float], *, instance: str,
-                 connector: str, source: str | None = None):
+    def __init__(
+        self,
+        twist_deg: float,
+        allowed_deg: Iterable[float],
+        *,
+        instance: str,
+        connector: str,
+        source: str | None = None,
+    ):
         self.twist_deg = twist_deg
         self.allowed_deg = sorted(allowed_deg)
         super().__init__(

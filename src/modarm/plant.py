@@ -66,8 +66,9 @@ class Plant:
     # --- construction -----------------------------------------------------------------------
 
     @classmethod
-    def from_urdf(cls, urdf: str | Path, *, gravity: object = (0.0, 0.0, -9.81),
-                  name: str | None = None) -> Plant:
+    def from_urdf(
+        cls, urdf: str | Path, *, gravity: object = (0.0, 0.0, -9.81), name: str | None = None
+    ) -> Plant:
         """Load a plant from a URDF file (fixed base).
 
         Args:
@@ -178,8 +179,9 @@ class Plant:
             self._pool_size = max(batch, 1)
         return self._pool
 
-    def forward_dynamics_batch(self, q: object, qd: object, tau: object, *,
-                               num_threads: int = 1) -> np.ndarray:
+    def forward_dynamics_batch(
+        self, q: object, qd: object, tau: object, *, num_threads: int = 1
+    ) -> np.ndarray:
         """Batched ABA over B states (``pinocchio.abaInParallel``).
 
         Args:
@@ -197,20 +199,27 @@ class Plant:
             raise DimensionError("qd/tau", (b, self.n), qd.shape if qd.shape[0] != b else tau.shape)
         pool = self._get_pool(min(b, max(num_threads, 1)))
         out = pin.abaInParallel(
-            num_threads, pool, np.asfortranarray(q.T), np.asfortranarray(qd.T),
+            num_threads,
+            pool,
+            np.asfortranarray(q.T),
+            np.asfortranarray(qd.T),
             np.asfortranarray(tau.T),
         )
         return np.ascontiguousarray(np.asarray(out).T)
 
-    def inverse_dynamics_batch(self, q: object, qd: object, qdd: object, *,
-                               num_threads: int = 1) -> np.ndarray:
+    def inverse_dynamics_batch(
+        self, q: object, qd: object, qdd: object, *, num_threads: int = 1
+    ) -> np.ndarray:
         """Batched RNEA over B states; shapes (B, n) in and out [N.m]."""
         q = _batch("q", q, self.n)
         qd = _batch("qd", qd, self.n)
         qdd = _batch("qdd", qdd, self.n)
         pool = self._get_pool(min(q.shape[0], max(num_threads, 1)))
         out = pin.rneaInParallel(
-            num_threads, pool, np.asfortranarray(q.T), np.asfortranarray(qd.T),
+            num_threads,
+            pool,
+            np.asfortranarray(q.T),
+            np.asfortranarray(qd.T),
             np.asfortranarray(qdd.T),
         )
         return np.ascontiguousarray(np.asarray(out).T)
