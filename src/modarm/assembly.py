@@ -112,7 +112,7 @@ class AssemblySpec:
 # --- YAML ------------------------------------------------------------------------------------
 
 
-def _err(msg: str, source: str | None, node: object = None) -> AssemblyFormatError:
+def _err(msg: str, source: str | None) -> AssemblyFormatError:
     return AssemblyFormatError(msg, source=source)
 
 

@@ -585,10 +585,7 @@ class ModuleLibrary:
         return cls(directory=directory, modules=MappingProxyType(mods))
 
     def __getitem__(self, name: str) -> ModuleDef:
-        try:
-            return self.modules[name]
-        except KeyError:
-            raise UnknownModuleError(name, self.modules) from None
+        return self.get(name)
 
     def get(
         self, name: str, *, source: str | None = None, instance: str | None = None

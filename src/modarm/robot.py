@@ -345,7 +345,6 @@ def build_robot(
     owner = {j: inst for inst, js in info["joints"].items() for j in js}
     _check_moving_inertia(model, owner, spec.source)
 
-    tool = None
     for inst in spec.instances:
         mod: ModuleDef = info["modules"][inst.name]
         for conn in mod.connectors.values():
