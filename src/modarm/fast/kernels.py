@@ -190,6 +190,25 @@ def _dot(W, yr, t0, w0, m):
     return acc
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _output_1d(x, kind, F, fr, o, m, W, w0, yr, t0):
+    """theta^T xi of a one-input fuzzy system whose grades are in W[8, w0:w0+m] (eq. 11, 12).
+
+    Normalises the grades in place; if they all underflowed, recomputes them in the log
+    domain (Gaussian sets: a softmax of the log-grades) or sets xi = 0 (other shapes).
+    """
+    ok, out = _normalise_dot(W, w0, m, yr, t0)
+    if ok:
+        return out
+    if kind == KIND_GAUSSIAN:
+        _log_grades(x, F, fr, o, m, W, w0)
+        _softmax(W, w0, m)
+    else:
+        for k in range(m):
+            W[8, w0 + k] = 0.0
+    return _dot(W, yr, t0, w0, m)
+
+
 @njit(cache=True, error_model="numpy")
 def control(W, yr, dr, R, rr, F, fr, ipar):
     """Decentralized controller of all joints at closed-loop state y (eq. 10-14, 26-29).
@@ -262,24 +281,8 @@ def control(W, yr, dr, R, rr, F, fr, ipar):
                 for r in range(nr):
                     W[8, wf + r] = 0.0
             f_hat = _dot(W, yr, tf, wf, nr)
-        ok, g_hat = _normalise_dot(W, wq, mq, yr, tg)  # (11)
-        if not ok:
-            if kq == KIND_GAUSSIAN:
-                _log_grades(q, F, fr, o_q, mq, W, wq)
-                _softmax(W, wq, mq)
-            else:
-                for k in range(mq):
-                    W[8, wq + k] = 0.0
-            g_hat = _dot(W, yr, tg, wq, mq)
-        ok, p_hat = _normalise_dot(W, ws, ms, yr, tp)  # (12)
-        if not ok:
-            if ks == KIND_GAUSSIAN:
-                _log_grades(abs_s, F, fr, o_s, ms, W, ws)
-                _softmax(W, ws, ms)
-            else:
-                for k in range(ms):
-                    W[8, ws + k] = 0.0
-            p_hat = _dot(W, yr, tp, ws, ms)
+        g_hat = _output_1d(q, kq, F, fr, o_q, mq, W, wq, yr, tg)  # (11)
+        p_hat = _output_1d(abs_s, ks, F, fr, o_s, ms, W, ws, yr, tp)  # (12)
         u_a = -s / F[fr, b + F_R]  # (26)
         g_min = F[fr, b + F_G_MIN]
         g_div = g_hat if not proj or g_hat >= g_min else g_min
