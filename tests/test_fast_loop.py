@@ -250,3 +250,21 @@ def test_quintic_reference_matches(arm3):
     x0 = _x0(ctrl, np.array([0.2, -0.1, 0.2]))
     cfg = SimulationConfig(duration=0.08, record_every=5, progress=False)
     _compare(run_reference_loop(arm3.plant, ctrl, x0, cfg), fast_loop(arm3.plant, ctrl, x0, cfg))
+
+
+def test_underflowing_grades_take_the_same_fallback_as_the_reference():
+    """Far outside the sets (q = +-50 rad) every Gaussian grade underflows to 0; both paths
+    then evaluate xi in the log domain (eq. 10-12) and must still agree."""
+    from modarm.robot import load_robot
+    from modarm.sim import Backend, SimulationConfig, simulate
+    from modarm.trajectories import paper_reference_a
+
+    robot = load_robot(ASSEMBLIES_DIR / "paper_a.yaml")
+    runs = {}
+    for backend in (Backend.REFERENCE, Backend.FAST):
+        cfg = SimulationConfig(duration=0.002, backend=backend, max_error=1e3, max_velocity=1e6)
+        ctrl = DecentralizedController(paper_reference_a())
+        runs[backend] = simulate(robot.plant, ctrl, [50.0, -50.0], [0.0, 0.0], cfg, robot=robot)
+    ref, fast = runs[Backend.REFERENCE], runs[Backend.FAST]
+    assert np.abs(ref.q - fast.q).max() <= 1e-9
+    assert np.abs(ref.z - fast.z).max() <= 1e-9 * max(np.abs(ref.z).max(), 1.0)
