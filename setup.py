@@ -2,7 +2,7 @@
 
 The repository keeps ``modules/``, ``assemblies/`` and ``inventories/`` at its root;
 ``build_py`` copies them, with every sub-folder and file (meshes, licences), into
-``modarm/data/`` of the build, where :mod:`modarm.paths` finds them with
+``modarm/data/`` of the build, where :mod:`modarm.util.paths` finds them with
 ``importlib.resources``. An editable install reads them from the source tree instead.
 Everything else is in pyproject.toml.
 """

@@ -6,12 +6,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from modarm.assembly import AssemblySpec, InstanceSpec
+from modarm.assembly.robot import Robot, build_robot, load_robot
+from modarm.assembly.spec import AssemblySpec, InstanceSpec
 from modarm.control.decentralized import DecentralizedController
 from modarm.control.params import ControllerParams
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import Robot, build_robot, load_robot
-from modarm.trajectories import Trajectory, default_reference, paper_reference_a
+from modarm.control.trajectories import Trajectory, default_reference, paper_reference_a
+from modarm.util.paths import ASSEMBLIES_DIR
 
 
 @dataclass(frozen=True, eq=False)

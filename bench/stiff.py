@@ -13,7 +13,7 @@ from bench.timing import interleaved
 
 
 def _case(name: str):
-    from modarm.example_robots import load_example_robot
+    from modarm.assembly.example_robots import load_example_robot
     from modarm.sim.experiments import default_case, paper_case
 
     if name.startswith("paper"):

@@ -49,7 +49,7 @@ mkdir "$WORK/run" && cd "$WORK/run"
 "$VPY" - "$WORK/venv" <<'PYEOF'
 import sys
 from pathlib import Path
-import modarm, modarm.paths as p
+import modarm, modarm.util.paths as p
 venv = Path(sys.argv[1]).resolve()
 for what in (Path(modarm.__file__), p.MODULES_DIR, p.ASSEMBLIES_DIR, p.INVENTORIES_DIR):
     if venv not in Path(what).resolve().parents:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from modarm.paths import ASSEMBLIES_DIR
+from modarm.util.paths import ASSEMBLIES_DIR
 
 ASSEMBLY_FILES = sorted(ASSEMBLIES_DIR.glob("*.yaml"))
 ASSEMBLY_IDS = [p.stem for p in ASSEMBLY_FILES]
@@ -16,7 +16,7 @@ ASSEMBLY_IDS = [p.stem for p in ASSEMBLY_FILES]
 @cache
 def shipped_robot(stem: str):
     """The built robot of ``assemblies/<stem>.yaml`` (cached; treat as read-only)."""
-    from modarm.robot import load_robot
+    from modarm.assembly.robot import load_robot
 
     return load_robot(ASSEMBLIES_DIR / f"{stem}.yaml")
 

@@ -71,8 +71,8 @@ def test_unknown_field_lists_the_fields():
 
 
 def test_no_limit_in_the_data_means_no_limit_not_zero():
-    from modarm.paths import ASSEMBLIES_DIR
-    from modarm.robot import load_robot
+    from modarm.assembly.robot import load_robot
+    from modarm.util.paths import ASSEMBLIES_DIR
 
     plant = load_robot(ASSEMBLIES_DIR / "paper_a.yaml").plant
     plant.model.effortLimit[:] = np.array([0.0, 500.0])

@@ -9,10 +9,10 @@ from conftest import ASSEMBLY_FILES
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from modarm.assembly import parse_assembly
+from modarm.assembly.robot import build_robot
+from modarm.assembly.spec import parse_assembly
 from modarm.errors import ModarmError
-from modarm.library import ModuleLibrary
-from modarm.robot import build_robot
+from modarm.modules.library import ModuleLibrary
 
 LIBRARY = ModuleLibrary.load()
 TEXTS = [p.read_text() for p in ASSEMBLY_FILES]

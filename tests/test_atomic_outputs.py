@@ -1,7 +1,7 @@
 """Outputs are written atomically: results are one unit, a killed or starved writer leaves
 the previous file or a pair that ``load`` refuses, never a half-written file or a temporary.
 
-The writer is killed with SIGKILL at several points of :func:`modarm.result_files.save_result`
+The writer is killed with SIGKILL at several points of :func:`modarm.results.files.save_result`
 (inside the .npz temporary, between the renames, ...); a file-size limit (RLIMIT_FSIZE in a
 subprocess) stands in for a full disk.
 """
@@ -21,10 +21,10 @@ import numpy as np
 import pytest
 
 from modarm.errors import OutputWriteError, ResultsFormatError
-from modarm.export import write_atomic
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.result_files import load_result, result_paths, save_result
-from modarm.results import ARRAYS, SimulationResult
+from modarm.results.files import load_result, result_paths, save_result
+from modarm.results.result import ARRAYS, SimulationResult
+from modarm.util.atomic import write_atomic
+from modarm.util.paths import ASSEMBLIES_DIR
 
 PAPER_B = str(ASSEMBLIES_DIR / "paper_b.yaml")
 SRC = str(Path(__file__).resolve().parents[1] / "src")
@@ -130,8 +130,8 @@ CHILD = textwrap.dedent(
     import os, sys, time
     from pathlib import Path
     import numpy as np
-    import modarm.export as ex
-    from modarm.result_files import save_result
+    import modarm.util.atomic as ex
+    from modarm.results.files import save_result
 
     stem, point = Path(sys.argv[1]), sys.argv[2]
 

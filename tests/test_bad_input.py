@@ -7,7 +7,8 @@ import textwrap
 
 import pytest
 
-from modarm.assembly import load_assembly, parse_assembly
+from modarm.assembly.robot import build_robot, load_robot
+from modarm.assembly.spec import load_assembly, parse_assembly
 from modarm.cli import main
 from modarm.errors import (
     AssemblyFormatError,
@@ -25,9 +26,8 @@ from modarm.errors import (
     UnknownInstanceError,
     UnknownModuleError,
 )
-from modarm.library import ModuleLibrary, parse_module
-from modarm.paths import MODULES_DIR
-from modarm.robot import build_robot, load_robot
+from modarm.modules.library import ModuleLibrary, parse_module
+from modarm.util.paths import MODULES_DIR
 
 HEAD = """\
 name: bad

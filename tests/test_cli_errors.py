@@ -14,6 +14,8 @@ import shutil
 import numpy as np
 import pytest
 
+from modarm.assembly.robot import load_robot, robot_from_urdf
+from modarm.assembly.targets import TargetKind, resolve
 from modarm.cli import EXIT_BAD_INPUT, EXIT_INTERNAL, main
 from modarm.control import ControllerParams
 from modarm.decomposition import Decomposition, LocalSplit
@@ -27,12 +29,10 @@ from modarm.errors import (
     UnknownTargetError,
     UnsupportedJointError,
 )
-from modarm.library import ModuleLibrary
-from modarm.paths import ASSEMBLIES_DIR, MODULES_DIR
-from modarm.plant import Plant
-from modarm.robot import load_robot, robot_from_urdf
-from modarm.targets import TargetKind, resolve
-from modarm.validate import check_run_fits
+from modarm.modules.library import ModuleLibrary
+from modarm.plant.plant import Plant
+from modarm.util.paths import ASSEMBLIES_DIR, MODULES_DIR
+from modarm.util.validate import check_run_fits
 
 PAPER_B = str(ASSEMBLIES_DIR / "paper_b.yaml")
 TINY = ["--duration", "0.002", "--step", "1e-4", "--controller", "pd"]

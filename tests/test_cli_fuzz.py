@@ -19,7 +19,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from modarm.cli import main
-from modarm.results import SimulationResult
+from modarm.results.result import SimulationResult
 
 BAD = [math.nan, math.inf, -math.inf, 0.0, -1.0]
 HUGE = [1e6, 1e300]

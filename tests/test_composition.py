@@ -8,10 +8,10 @@ import numpy as np
 import pinocchio as pin
 from conftest import shipped_robot
 
-from modarm.assembly import dump_assembly, parse_assembly
+from modarm.assembly.robot import build_robot
+from modarm.assembly.spec import dump_assembly, parse_assembly
+from modarm.assembly.summary import summarize
 from modarm.cli import main
-from modarm.robot import build_robot
-from modarm.summary import summarize
 
 
 def test_mated_connectors_coincide_face_to_face(any_shipped_robot):

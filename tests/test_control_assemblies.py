@@ -8,11 +8,11 @@ Slow: 20 s on each beside the PD and computed-torque baselines, printing the tab
 import numpy as np
 import pytest
 
-from modarm.example_robots import load_example_robot
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import load_robot
+from modarm.assembly.example_robots import load_example_robot
+from modarm.assembly.robot import load_robot
 from modarm.sim import BASELINE_STEP, DEFAULT_STEP, Backend, SimulationConfig
 from modarm.sim.experiments import COMPARISON, default_case, run_case
+from modarm.util.paths import ASSEMBLIES_DIR
 
 ROBOTS = ("arm3_spatial", "arm4", "arm6_anthropomorphic", "arm7_redundant", "ur5")
 

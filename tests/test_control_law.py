@@ -19,8 +19,8 @@ from modarm.control import (
     baseline_gains,
     sgn,
 )
-from modarm.plant import Plant
-from modarm.trajectories import SumOfSines, default_reference, paper_reference_a
+from modarm.control.trajectories import SumOfSines, default_reference, paper_reference_a
+from modarm.plant.plant import Plant
 
 RNG = np.random.default_rng(7)
 UR5_URDF = (

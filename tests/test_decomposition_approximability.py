@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from modarm.assembly.robot import load_robot
 from modarm.decomposition import (
     Decomposition,
     FitMethod,
@@ -14,8 +15,7 @@ from modarm.decomposition import (
 )
 from modarm.errors import DimensionError
 from modarm.fuzzy import FuzzyBasis, RuleBase, default_q_sets, default_qd_sets
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import load_robot
+from modarm.util.paths import ASSEMBLIES_DIR
 
 
 @pytest.fixture(scope="module")

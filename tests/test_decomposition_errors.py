@@ -6,6 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from modarm.assembly.robot import load_robot
 from modarm.decomposition import (
     Decomposition,
     JointKind,
@@ -15,9 +16,8 @@ from modarm.decomposition import (
     compute_local_terms,
 )
 from modarm.errors import DecompositionError, DimensionError
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.plant import Plant
-from modarm.robot import load_robot
+from modarm.plant.plant import Plant
+from modarm.util.paths import ASSEMBLIES_DIR
 
 
 @pytest.fixture(scope="module")

@@ -18,11 +18,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from modarm.assembly.example_robots import load_example_robot
+from modarm.assembly.robot import load_robot
 from modarm.decomposition import Decomposition, JointKind, LocalSplit, QuadratureSpec
-from modarm.example_robots import load_example_robot
-from modarm.paths import ASSEMBLIES_DIR, example_robot_data_dir
-from modarm.plant import Plant
-from modarm.robot import load_robot
+from modarm.plant.plant import Plant
+from modarm.util.paths import ASSEMBLIES_DIR, example_robot_data_dir
 
 RTOL = 1e-9
 ASSEMBLIES = sorted(p.stem for p in ASSEMBLIES_DIR.glob("*.yaml"))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from modarm.assembly.robot import load_robot
 from modarm.decomposition import (
     BoundObjective,
     Decomposition,
@@ -14,8 +15,7 @@ from modarm.decomposition import (
     interconnection_bound_along,
 )
 from modarm.errors import DimensionError
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import load_robot
+from modarm.util.paths import ASSEMBLIES_DIR
 
 TOL = 1e-7  # HiGHS feasibility tolerance is 1e-7
 

@@ -7,9 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from modarm.assembly.robot import load_robot
 from modarm.decomposition import Decomposition, LocalSplit
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import load_robot
+from modarm.util.paths import ASSEMBLIES_DIR
 
 TOL = 1e-3  # the paper prints 4 significant digits (0.6066 for 0.60667)
 

@@ -14,11 +14,11 @@ import pytest
 
 from modarm.cli import main
 from modarm.control import DecentralizedController
+from modarm.control.trajectories import paper_reference_a
 from modarm.errors import SimulationDivergedError
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.results import SimulationResult
+from modarm.results.result import SimulationResult
 from modarm.sim import Backend, SimulationConfig, simulate
-from modarm.trajectories import paper_reference_a
+from modarm.util.paths import ASSEMBLIES_DIR
 
 QUANTITIES = {"q", "qd", "tau", "q/qd", "z", "e", "ed", "s"}
 

@@ -6,14 +6,14 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from modarm.assembly.robot import load_robot
 from modarm.fast.aba import (
     UnsupportedJointError,
     compile_model,
     forward_dynamics,
     inverse_dynamics,
 )
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import load_robot
+from modarm.util.paths import ASSEMBLIES_DIR
 
 
 @pytest.fixture(scope="module")

@@ -5,15 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from modarm.assembly.robot import load_robot
 from modarm.control.decentralized import DecentralizedController
 from modarm.control.params import ControllerParams
+from modarm.control.trajectories import SumOfSines, paper_reference_a
 from modarm.errors import SimulationDivergedError
 from modarm.fast.batch import run_batch
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import load_robot
 from modarm.sim import SimulationConfig
 from modarm.sim.loop import run_loop
-from modarm.trajectories import SumOfSines, paper_reference_a
+from modarm.util.paths import ASSEMBLIES_DIR
 
 
 @pytest.fixture(scope="module")

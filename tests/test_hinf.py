@@ -21,7 +21,7 @@ from modarm.decomposition import Decomposition, LocalSplit, minimax_fit
 from modarm.hinf import OMEGA_FACTOR, hinf_check
 from modarm.hinf.attenuation import scaling_exponent
 from modarm.hinf.run import check_config
-from modarm.results import SimulationResult
+from modarm.results.result import SimulationResult
 from modarm.sim.experiments import COMPARISON, build_controller, paper_case
 
 CONFIG = "paper_b"

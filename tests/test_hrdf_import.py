@@ -16,8 +16,8 @@ import pinocchio as pin
 import pytest
 from hebi_oracle import FIXTURES, expand, hrdf_elements, hrdf_text, unbounded_q
 
+from modarm.assembly.robot import load_robot
 from modarm.importers.hrdf import import_hrdf
-from modarm.robot import load_robot
 
 REFERENCE = json.loads((FIXTURES / "A-2085-06.json").read_text())
 

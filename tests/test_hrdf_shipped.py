@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from hebi_oracle import FIXTURES
 
+from modarm.assembly.robot import load_robot
 from modarm.cli import main
-from modarm.robot import load_robot
 
 ROOT = Path(__file__).resolve().parents[1]
 ASSEMBLIES_DIR = ROOT / "assemblies"

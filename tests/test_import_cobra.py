@@ -10,14 +10,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from modarm.assembly.robot import load_robot
 from modarm.cli import main
 from modarm.errors import ImportFormatError, ImportOutputError
 from modarm.importers.cobra import read_cobra_set, repair_triangle
 from modarm.importers.cobra_assembly import instance_names, read_cobra_assembly
 from modarm.importers.output import write_import
-from modarm.library import Gender, ModuleLibrary
-from modarm.paths import ASSEMBLIES_DIR, MODULES_DIR
-from modarm.robot import load_robot
+from modarm.modules.library import Gender, ModuleLibrary
+from modarm.util.paths import ASSEMBLIES_DIR, MODULES_DIR
 
 TIMOR = Path(__file__).resolve().parents[3] / "shared" / "external" / "timor"
 FIXTURES = Path(__file__).parent / "fixtures" / "timor"

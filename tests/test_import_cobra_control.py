@@ -11,10 +11,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import load_robot
+from modarm.assembly.robot import load_robot
 from modarm.sim import DEFAULT_STEP, Backend, SimulationConfig
 from modarm.sim.experiments import COMPARISON, default_case, run_case
+from modarm.util.paths import ASSEMBLIES_DIR
 
 
 def _run(name: str, duration: float):

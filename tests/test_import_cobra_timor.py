@@ -17,8 +17,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import load_robot
+from modarm.assembly.robot import load_robot
+from modarm.util.paths import ASSEMBLIES_DIR
 
 FIXTURES = Path(__file__).parent / "fixtures" / "timor"
 RECORDS = sorted(p.stem for p in (FIXTURES / "records").glob("*.json"))

@@ -7,11 +7,11 @@ import warnings
 import numpy as np
 import pytest
 
+from modarm.control.trajectories import default_reference
 from modarm.errors import TrajectoryError
-from modarm.joint_limits import NoLimitGiven, joint_limits
-from modarm.plant import Plant
+from modarm.plant.joint_limits import NoLimitGiven, joint_limits
+from modarm.plant.plant import Plant
 from modarm.sim.experiments import default_case
-from modarm.trajectories import default_reference
 
 URDF = """<robot name="quirks">
   <link name="base"/>
@@ -65,8 +65,8 @@ def test_default_reference_reads_zero_range_as_unlimited(plant):
 
 
 def test_double_pendulum_default_case():
-    from modarm.paths import example_robot_data_dir
-    from modarm.robot import robot_from_urdf
+    from modarm.assembly.robot import robot_from_urdf
+    from modarm.util.paths import example_robot_data_dir
 
     root = example_robot_data_dir()
     robot = robot_from_urdf(

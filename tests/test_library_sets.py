@@ -6,12 +6,12 @@ import shutil
 
 import pytest
 
-from modarm.assembly import dump_assembly, load_assembly, parse_assembly
+from modarm.assembly.robot import load_robot
+from modarm.assembly.spec import dump_assembly, load_assembly, parse_assembly
 from modarm.cli import main
 from modarm.errors import AssemblyFormatError, DuplicateModuleError, MeshPathError
-from modarm.library import ModuleLibrary
-from modarm.paths import MODULES_DIR
-from modarm.robot import load_robot
+from modarm.modules.library import ModuleLibrary
+from modarm.util.paths import MODULES_DIR
 
 
 def _lib(tmp_path):

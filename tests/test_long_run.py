@@ -12,9 +12,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from modarm.assembly.robot import load_robot
 from modarm.control import ControllerParams, RobustModification
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import load_robot
 from modarm.sim import DEFAULT_STEP, Backend, SimulationConfig
 from modarm.sim.experiments import (
     ControllerChoice,
@@ -23,6 +22,7 @@ from modarm.sim.experiments import (
     paper_case,
     run_case,
 )
+from modarm.util.paths import ASSEMBLIES_DIR
 
 SIX = ("paper_a", "paper_b", "arm3_spatial", "arm4", "arm6_anthropomorphic", "arm7_redundant")
 DURATION = 600.0  # [s]

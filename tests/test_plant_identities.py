@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 import yourdfpy
 
-from modarm.export import export_urdf
-from modarm.mujoco_bridge import load_mujoco
-from modarm.robot import robot_from_urdf
+from modarm.assembly.robot import robot_from_urdf
+from modarm.plant.mujoco_bridge import load_mujoco
+from modarm.util.atomic import export_urdf
 
 N_STATES = 25
 

@@ -23,10 +23,10 @@ from modarm.decomposition import Decomposition, LocalSplit
 from modarm.errors import SimulationDivergedError
 from modarm.fuzzy import MembershipKind
 from modarm.hinf import hinf_check
-from modarm.reproduction import BandRun, table_markdown
-from modarm.results import SimulationResult
+from modarm.results.result import SimulationResult
 from modarm.sim import DEFAULT_STEP, Backend, SimulationConfig, simulate
 from modarm.sim.experiments import COMPARISON, build_controller, paper_case
+from modarm.sim.reproduction import BandRun, table_markdown
 
 CONFIGS = ("paper_a", "paper_b")
 FUZZY = COMPARISON[0]

@@ -6,23 +6,23 @@ import json
 import numpy as np
 import pytest
 
+from modarm.assembly.robot import load_robot
 from modarm.control import (
     ComputedTorqueController,
     DecentralizedController,
     PDController,
 )
-from modarm.errors import SimulationDivergedError, SimulationError
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.results import SimulationResult
-from modarm.robot import load_robot
-from modarm.sim import ControlMode, SimulationConfig, simulate
-from modarm.trajectories import (
+from modarm.control.trajectories import (
     QuinticPointToPoint,
     SumOfSines,
     default_reference,
     paper_reference_a,
     paper_reference_b,
 )
+from modarm.errors import SimulationDivergedError, SimulationError
+from modarm.results.result import SimulationResult
+from modarm.sim import ControlMode, SimulationConfig, simulate
+from modarm.util.paths import ASSEMBLIES_DIR
 
 
 @pytest.fixture(scope="module")

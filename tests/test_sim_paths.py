@@ -16,16 +16,16 @@ import dataclasses
 import numpy as np
 import pytest
 
+from modarm.assembly.robot import load_robot
 from modarm.control import ComputedTorqueController, DecentralizedController, PDController
 from modarm.control.params import ControllerParams, FuzzyConfig, RobustModification
+from modarm.control.trajectories import QuinticPointToPoint, default_reference, paper_reference_a
 from modarm.errors import SimulationDivergedError
 from modarm.fuzzy import MembershipKind, RuleBase
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import load_robot
 from modarm.sim import Backend, ControlMode, SimulationConfig, simulate
 from modarm.sim.experiments import COMPARISON, paper_case, run_case
 from modarm.sim.loop import run_loop
-from modarm.trajectories import QuinticPointToPoint, default_reference, paper_reference_a
+from modarm.util.paths import ASSEMBLIES_DIR
 
 TOL_Q = 1e-9  # [rad], [rad/s]
 

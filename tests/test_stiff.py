@@ -27,7 +27,7 @@ FUZZY = ControllerChoice(ControllerKind.FUZZY)
 
 
 def _erd_case(name: str):
-    from modarm.example_robots import load_example_robot
+    from modarm.assembly.example_robots import load_example_robot
 
     return default_case(load_example_robot(name))
 

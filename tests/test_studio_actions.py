@@ -11,13 +11,13 @@ import pinocchio as pin
 import umsgpack
 from studio_fixtures import assert_same_dynamics
 
+from modarm.assembly.robot import load_robot
 from modarm.cli import main
-from modarm.paths import ASSEMBLIES_DIR, MODULES_DIR
-from modarm.robot import load_robot
 from modarm.studio.draft import BASE_KEY
 from modarm.studio.library_sets import discover_sets
 from modarm.studio.runs import JobState
 from modarm.studio.session import StudioSession
+from modarm.util.paths import ASSEMBLIES_DIR, MODULES_DIR
 
 
 def _decoded(commands):

@@ -14,8 +14,8 @@ from studio_fixtures import assert_same_dynamics, studio_server  # noqa: F401 - 
 from test_studio_session import PAPER_B_STEPS
 from viewer_fixtures import chromium  # noqa: F401 - fixtures
 
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import load_robot
+from modarm.assembly.robot import load_robot
+from modarm.util.paths import ASSEMBLIES_DIR
 from modarm.viewer.replay import Trajectory
 
 pytestmark = [pytest.mark.browser, requires_chromium]

@@ -11,7 +11,7 @@ import pytest
 from studio_fixtures import StudioProcess
 from test_viewer_server import listening_sockets, non_loopback_addresses
 
-from modarm.paths import ASSEMBLIES_DIR
+from modarm.util.paths import ASSEMBLIES_DIR
 
 
 @pytest.fixture(scope="module")

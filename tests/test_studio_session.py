@@ -8,16 +8,16 @@ import dataclasses
 import pytest
 from studio_fixtures import assert_same_dynamics
 
-from modarm.assembly import InstanceSpec, dump_assembly
+from modarm.assembly.robot import load_robot
+from modarm.assembly.spec import InstanceSpec, dump_assembly
 from modarm.cli import main
 from modarm.errors import ConnectorMismatchError, ModarmError
-from modarm.library import ModuleLibrary, check_mate, common_twists
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import load_robot
+from modarm.modules.library import ModuleLibrary, check_mate, common_twists
 from modarm.studio.draft import BASE_KEY, Draft, attach, mate_options
 from modarm.studio.library_sets import discover_sets
 from modarm.studio.security import RequestRefused, resolve_inside
 from modarm.studio.session import StudioSession
+from modarm.util.paths import ASSEMBLIES_DIR
 
 #: paper_b.yaml as the clicks that build it: (module, own connector, twist, parent key).
 PAPER_B_STEPS = (

@@ -34,7 +34,7 @@ QUICK = RunParams(controller=ControllerKind.PD, duration=0.5, dt=1e-3, settle_ti
 
 @pytest.fixture(scope="module")
 def assemblies(inventory_path="inventories/default.yaml"):
-    from modarm.paths import REPO_ROOT
+    from modarm.util.paths import REPO_ROOT
 
     inv = load_inventory(REPO_ROOT / inventory_path)
     return generate_assemblies(inv, 20, seed=7)

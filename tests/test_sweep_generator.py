@@ -6,13 +6,13 @@ import collections
 
 import pytest
 
-from modarm.assembly import parse_assembly
+from modarm.assembly.robot import build_robot
+from modarm.assembly.spec import parse_assembly
 from modarm.errors import SweepConfigError, UnknownModuleError
-from modarm.library import ModuleLibrary, check_mate
-from modarm.paths import REPO_ROOT
-from modarm.robot import build_robot
+from modarm.modules.library import ModuleLibrary, check_mate
 from modarm.sweep.generator import enumerate_assemblies, generate_assemblies, reachable_dofs
 from modarm.sweep.inventory import Inventory, load_inventory
+from modarm.util.paths import REPO_ROOT
 
 DEFAULT = REPO_ROOT / "inventories" / "default.yaml"
 

@@ -19,7 +19,6 @@ from pathlib import Path
 import pytest
 from test_sweep_engine import SLOW, _kill_a_busy_worker, _tasks
 
-from modarm.paths import INVENTORIES_DIR, MODULES_DIR
 from modarm.sweep.bundle import LibraryBundle
 from modarm.sweep.engine import connect, run_sweep
 from modarm.sweep.generator import generate_assemblies
@@ -27,6 +26,7 @@ from modarm.sweep.inventory import load_inventory
 from modarm.sweep.runs import RunStatus, RunTask
 from modarm.sweep.store import ResultStore
 from modarm.sweep.work import pd_work
+from modarm.util.paths import INVENTORIES_DIR, MODULES_DIR
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 DASK = str(Path(sys.executable).with_name("dask"))  # the `dask` command of this environment

@@ -9,7 +9,7 @@ import pytest
 
 from modarm.control import ControllerParams, DecentralizedController, GainSet, baseline_gains
 from modarm.errors import SweepConfigError
-from modarm.library import ModuleLibrary
+from modarm.modules.library import ModuleLibrary
 from modarm.sweep.generator import generate_assemblies
 from modarm.sweep.inventory import Inventory
 from modarm.sweep.runs import ControllerKind, RunParams, RunTask

@@ -9,15 +9,11 @@ import sys
 import numpy as np
 import pytest
 
+from modarm.assembly.robot import load_robot
 from modarm.cli import main
 from modarm.commands import verify as verify_cmd
 from modarm.decomposition import LocalSplit
-from modarm.errors import ModarmError, VerificationError
-from modarm.mujoco_bridge import compare_with_mujoco
-from modarm.paths import ASSEMBLIES_DIR, example_robot_data_dir
-from modarm.plant import Plant
-from modarm.robot import load_robot
-from modarm.verify import (
+from modarm.decomposition.verify import (
     Backend,
     Check,
     CheckKind,
@@ -25,6 +21,10 @@ from modarm.verify import (
     sample_states,
     verify_plant,
 )
+from modarm.errors import ModarmError, VerificationError
+from modarm.plant.mujoco_bridge import compare_with_mujoco
+from modarm.plant.plant import Plant
+from modarm.util.paths import ASSEMBLIES_DIR, example_robot_data_dir
 
 PAPER_B = ASSEMBLIES_DIR / "paper_b.yaml"
 UR5 = example_robot_data_dir() / "ur_description" / "urdf" / "ur5_robot.urdf"

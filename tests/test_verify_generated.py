@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import pytest
 
-from modarm.paths import REPO_ROOT
-from modarm.robot import build_robot
+from modarm.assembly.robot import build_robot
+from modarm.decomposition.verify import VerifyOptions, verify_plant
 from modarm.sweep.generator import generate_assemblies
 from modarm.sweep.inventory import load_inventory
-from modarm.verify import VerifyOptions, verify_plant
+from modarm.util.paths import REPO_ROOT
 
 GENERATED = generate_assemblies(
     load_inventory(REPO_ROOT / "inventories" / "default.yaml"), 8, seed=3

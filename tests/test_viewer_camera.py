@@ -10,9 +10,9 @@ import pytest
 import umsgpack
 from viewer_fixtures import paper_b, synthetic_motion  # noqa: F401 - fixtures
 
-from modarm.assembly import Pose, load_assembly
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import build_robot
+from modarm.assembly.robot import build_robot
+from modarm.assembly.spec import Pose, load_assembly
+from modarm.util.paths import ASSEMBLIES_DIR
 from modarm.viewer.camera import (
     ASPECT,
     FOV_DEG,

@@ -15,8 +15,8 @@ from viewer_fixtures import (  # noqa: F401 - fixtures
 )
 
 from modarm.cli import main
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.results import SimulationResult
+from modarm.results.result import SimulationResult
+from modarm.util.paths import ASSEMBLIES_DIR
 
 PAPER_B = str(ASSEMBLIES_DIR / "paper_b.yaml")
 

@@ -19,9 +19,9 @@ from browser_util import changed, requires_chromium, save_png, set_visible_js, s
 from conftest import ASSEMBLY_IDS, shipped_robot
 from viewer_fixtures import chromium, paper_b  # noqa: F401 - fixtures
 
-from modarm.assembly import Pose, load_assembly
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import build_robot
+from modarm.assembly.robot import build_robot
+from modarm.assembly.spec import Pose, load_assembly
+from modarm.util.paths import ASSEMBLIES_DIR
 from modarm.viewer.html import export_html
 from modarm.viewer.replay import Trajectory
 

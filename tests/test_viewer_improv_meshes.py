@@ -23,8 +23,8 @@ from browser_util import (
 )
 from viewer_fixtures import chromium  # noqa: F401 - fixture
 
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import load_robot
+from modarm.assembly.robot import load_robot
+from modarm.util.paths import ASSEMBLIES_DIR
 from modarm.viewer.html import export_html
 
 pytestmark = [pytest.mark.browser, requires_chromium]

@@ -9,7 +9,7 @@ import umsgpack
 from viewer_fixtures import paper_b, synthetic_motion  # noqa: F401 - fixtures
 
 from modarm.errors import DimensionError, ResultsFormatError
-from modarm.results import SimulationResult
+from modarm.results.result import SimulationResult
 from modarm.viewer.html import recording_visualizer
 from modarm.viewer.paths import SIDES
 from modarm.viewer.replay import Trajectory, draw_replay, tool_frame_id

@@ -22,9 +22,9 @@ import pytest
 import umsgpack
 from browser_util import CHROMIUM, CHROMIUM_ARGS, REPO, VIEWPORT
 
-from modarm.example_robots import load_example_robot
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import load_robot
+from modarm.assembly.example_robots import load_example_robot
+from modarm.assembly.robot import load_robot
+from modarm.util.paths import ASSEMBLIES_DIR
 from modarm.viewer.replay import Trajectory
 from modarm.viewer.server import MeshcatServer
 

@@ -35,9 +35,9 @@ ARMS = {
 
 
 def load(name: str):
-    from modarm.example_robots import load_example_robot
-    from modarm.paths import example_robot_data_dir
-    from modarm.robot import robot_from_urdf
+    from modarm.assembly.example_robots import load_example_robot
+    from modarm.assembly.robot import robot_from_urdf
+    from modarm.util.paths import example_robot_data_dir
 
     if ARMS[name] is None:
         return load_example_robot(name)

@@ -17,10 +17,10 @@ import time
 
 import numpy as np
 
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import load_robot
+from modarm.assembly.robot import load_robot
 from modarm.sim import DEFAULT_STEP, Backend, SimulationConfig
 from modarm.sim.experiments import COMPARISON, default_case, run_case
+from modarm.util.paths import ASSEMBLIES_DIR
 
 SETTLED = 5.0  # [s], the start of the paper's error window
 

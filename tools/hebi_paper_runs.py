@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.robot import load_robot
+from modarm.assembly.robot import load_robot
 from modarm.sim.config import DEFAULT_STEP, Backend, SimulationConfig
 from modarm.sim.experiments import ControllerChoice, ControllerKind, default_case, run_case
+from modarm.util.paths import ASSEMBLIES_DIR
 
 KITS = ("hebi_A-2085-06", "hebi_A-2084-01")
 

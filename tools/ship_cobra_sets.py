@@ -15,11 +15,11 @@ import argparse
 from dataclasses import replace
 from pathlib import Path
 
-from modarm.assembly import dump_assembly
+from modarm.assembly.spec import dump_assembly
 from modarm.cli import main
-from modarm.export import write_atomic
 from modarm.importers.cobra import read_cobra_set
 from modarm.importers.cobra_assembly import read_cobra_assembly
+from modarm.util.atomic import write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 RECORDS = ROOT / "tests" / "fixtures" / "timor" / "records"

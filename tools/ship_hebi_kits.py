@@ -14,9 +14,9 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
-from modarm.assembly import dump_assembly, load_assembly
+from modarm.assembly.spec import dump_assembly, load_assembly
 from modarm.cli import main
-from modarm.export import write_atomic
+from modarm.util.atomic import write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURES = ROOT / "tests" / "fixtures" / "hebi"

@@ -1,7 +1,7 @@
 """Per-joint actuator data from the module data (through the plant's Pinocchio model).
 
 A robot whose data give no effort limit for a joint (limit 0, missing or infinite)
-has "no limit given" for it (:mod:`modarm.joint_limits`): the joint is never
+has "no limit given" for it (:mod:`modarm.plant.joint_limits`): the joint is never
 saturated, its limit is +inf here. It is never read as a zero torque limit.
 """
 
@@ -103,11 +103,11 @@ class JointActuators:
 def joint_actuators(plant: object) -> JointActuators:
     """The drive data of ``plant``'s joints from its model (the assembled module data).
 
-    Effort and velocity limits as :func:`modarm.joint_limits.joint_limits` reads them
+    Effort and velocity limits as :func:`modarm.plant.joint_limits.joint_limits` reads them
     (0, negative or missing: no limit given, +inf). Gear ratio from
     ``model.rotorGearRatio`` (1 when 0 or missing), rotor inertia from ``model.armature``.
     """
-    from modarm.joint_limits import joint_limits
+    from modarm.plant.joint_limits import joint_limits
 
     model = plant.model
     n = int(model.nv)

@@ -92,7 +92,7 @@ def default_assemblies() -> tuple[str, ...]:
     A missing HEBI kit is stood in for by the shipped ``arm4``, a missing IMPROV
     assembly by ``arm6_anthropomorphic``.
     """
-    from modarm.paths import ASSEMBLIES_DIR
+    from modarm.util.paths import ASSEMBLIES_DIR
 
     root = Path(ASSEMBLIES_DIR)
     names = ["paper_a", "paper_b"]
@@ -127,9 +127,9 @@ class Cell:
 
 
 def _case(name: str):
-    from modarm.paths import ASSEMBLIES_DIR
-    from modarm.robot import load_robot
+    from modarm.assembly.robot import load_robot
     from modarm.sim.experiments import default_case, paper_case
+    from modarm.util.paths import ASSEMBLIES_DIR
 
     if name in ("paper_a", "paper_b"):
         return paper_case(name)
@@ -140,7 +140,7 @@ def mass_error_plant(plant, scale: float = MASS_ERROR):
     """A copy of ``plant`` with every link mass and rotational inertia times ``scale``."""
     import pinocchio as pin
 
-    from modarm.plant import Plant
+    from modarm.plant.plant import Plant
 
     model = plant.model.copy()
     for i in range(1, model.njoints):
@@ -383,7 +383,7 @@ def write_study(result: StudyResult, out_dir: str | Path) -> list[Path]:
 
     Every file is written to a temporary name and renamed into place.
     """
-    from modarm.export import write_atomic
+    from modarm.util.atomic import write_atomic
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -459,6 +459,6 @@ def _figures(result: StudyResult, out: Path) -> list[Path]:
 
 
 def _save(fig, path: Path) -> None:
-    from modarm.export import write_atomic
+    from modarm.util.atomic import write_atomic
 
     write_atomic(path, lambda f: fig.savefig(f, format="png", dpi=110))

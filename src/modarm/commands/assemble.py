@@ -15,10 +15,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from modarm.export import export_urdf
-    from modarm.library import ModuleLibrary
-    from modarm.summary import summarize
-    from modarm.targets import TargetKind, load_target, resolve
+    from modarm.assembly.summary import summarize
+    from modarm.assembly.targets import TargetKind, load_target, resolve
+    from modarm.modules.library import ModuleLibrary
+    from modarm.util.atomic import export_urdf
 
     library = ModuleLibrary.load(args.modules) if args.modules else None
     if resolve(args.file).kind is not TargetKind.ASSEMBLY:

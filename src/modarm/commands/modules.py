@@ -13,7 +13,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from modarm.library import ModuleLibrary
+    from modarm.modules.library import ModuleLibrary
 
     lib = ModuleLibrary.load(args.modules)
     print(f"module library: {lib.directory}")

@@ -8,14 +8,14 @@ computed torque with K = [4, 10] and with the fair gains), and writes to ``--out
 * ``<config>/fig_tracking.png`` (the paper's Fig. 3 / Fig. 4 style: desired dotted,
   actual solid, one panel per joint), ``fig_error.png`` (|e| on a log axis),
   ``fig_torque.png`` (whole run and [5, 20] s), ``fig_learned.png`` (f_hat, g_hat against
-  the true f_i, g_i, with the caption of :data:`modarm.plots.LEARNED_CAPTION`),
+  the true f_i, g_i, with the caption of :data:`modarm.results.plots.LEARNED_CAPTION`),
 * ``<config>/hinf.json``: eq. (44) term by term on [0, T], [5, T], [10, T] for the AVERAGE
   and FROZEN splits, eq. (43), Assumption 3 and the L2 gain (:func:`modarm.hinf.hinf_check`),
 * ``<config>/replay.html`` (self-contained Meshcat replay of the fuzzy run, plays offline),
 * ``table.md`` and ``table.json``: per configuration and controller, max |e| and RMS e
   over [5, 20] s per joint, |e| at t = 1, 2, 5, 10, 20 s, peak torque, 2 significant
   digits; the fuzzy rows with the band over h, h/2, h/4 and the membership variants
-  (:mod:`modarm.reproduction`; ``--no-band`` skips those runs).
+  (:mod:`modarm.sim.reproduction`; ``--no-band`` skips those runs).
 
 Steps and backends: the fuzzy controller runs at ``--step`` (default
 :data:`~modarm.sim.config.DEFAULT_STEP`, 5e-5 s) on ``--backend`` (default FAST);
@@ -30,14 +30,11 @@ import json
 import time
 from pathlib import Path
 
-from modarm import plots
 from modarm.control import ControllerParams, DecentralizedController
 from modarm.decomposition import Decomposition, LocalSplit
-from modarm.export import write_atomic
 from modarm.hinf import hinf_check
 from modarm.hinf.run import check_config
-from modarm.parallel import map_tasks
-from modarm.reproduction import band_tasks, paper_band_run, run_band, table_markdown
+from modarm.results import plots
 from modarm.sim import BASELINE_STEP, Backend, SimulationConfig
 from modarm.sim.config import Integrator
 from modarm.sim.experiments import (
@@ -47,7 +44,10 @@ from modarm.sim.experiments import (
     paper_case,
     run_case,
 )
+from modarm.sim.reproduction import band_tasks, paper_band_run, run_band, table_markdown
 from modarm.sim.step_plan import plan_run, step_argument
+from modarm.util.atomic import write_atomic
+from modarm.util.parallel import map_tasks
 
 NAME = "reproduce"
 HELP = "reproduce the paper's section IV (both configurations, fuzzy + baselines)"

@@ -9,6 +9,12 @@ import numpy as np
 
 from modarm.actuation import options as actuation_options
 from modarm.control import ControllerParams, GainSet, RobustModification
+from modarm.control.trajectories import (
+    QuinticPointToPoint,
+    ReferenceKind,
+    paper_reference_a,
+    paper_reference_b,
+)
 from modarm.errors import ModarmError, TrajectoryError
 from modarm.sim import Backend, ControlMode, SimulationConfig
 from modarm.sim.config import DEFAULT_RECORD_RATE, DEFAULT_STATE_RECORD_RATE, Integrator
@@ -22,12 +28,6 @@ from modarm.sim.experiments import (
     run_case,
 )
 from modarm.sim.step_plan import WALL_BUDGET_S, plan_run, step_argument
-from modarm.trajectories import (
-    QuinticPointToPoint,
-    ReferenceKind,
-    paper_reference_a,
-    paper_reference_b,
-)
 
 NAME = "simulate"
 HELP = "simulate an assembly in closed loop (fuzzy controller or a baseline)"
@@ -107,7 +107,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _check_numbers(args: argparse.Namespace, n: int) -> None:
     """Finite numbers, and a run whose record fits in memory (before anything runs)."""
-    from modarm import validate
+    from modarm.util import validate
 
     validate.finite("--control-period", args.control_period, positive=True)
     validate.finite_vector("--q0", args.q0, n)
@@ -120,7 +120,7 @@ def _check_numbers(args: argparse.Namespace, n: int) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from modarm.targets import load_target
+    from modarm.assembly.targets import load_target
 
     robot = load_target(args.file)
     _check_numbers(args, robot.plant.n)
@@ -164,7 +164,7 @@ def run(args: argparse.Namespace) -> int:
         control_period=args.control_period if mode is ControlMode.SAMPLED else None,
         budget=args.budget,
     )
-    from modarm import validate
+    from modarm.util import validate
 
     cfg = SimulationConfig(
         duration=args.duration,

@@ -38,10 +38,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from modarm.errors import ModarmError
-    from modarm.paths import ASSEMBLIES_DIR
     from modarm.studio.library_sets import discover_sets
     from modarm.studio.server import StudioServer
     from modarm.studio.session import StudioSession
+    from modarm.util.paths import ASSEMBLIES_DIR
 
     sets = discover_sets(args.modules)
     read_dirs = [ASSEMBLIES_DIR, *(s.directory for s in sets.values())]

@@ -88,7 +88,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _inventory_path(name: str) -> Path:
     """An inventory file, or the name of a shipped one (``default``)."""
-    from modarm.paths import INVENTORIES_DIR
+    from modarm.util.paths import INVENTORIES_DIR
 
     path = Path(name)
     shipped = INVENTORIES_DIR / f"{name}.yaml"
@@ -124,8 +124,8 @@ def _tasks(args: argparse.Namespace) -> list:
         f"'{inventory.name}', {len(kinds)} controller(s): {len(assemblies) * len(kinds)} runs"
     )
     # the module library travels with every task: workers need no copy of the client's files
-    from modarm.paths import MODULES_DIR
     from modarm.sweep.bundle import LibraryBundle
+    from modarm.util.paths import MODULES_DIR
 
     bundle = LibraryBundle.from_directory(inventory.library or MODULES_DIR)
     # every assembly with the paper controller first, then the baselines

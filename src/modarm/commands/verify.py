@@ -1,6 +1,6 @@
 """``modarm verify FILE``: numerical checks of the subsystem split (eq. 2-5) of a robot.
 
-Prints the table of :func:`modarm.verify.verify_plant` (check, max error, tolerance,
+Prints the table of :func:`modarm.decomposition.verify.verify_plant` (check, max error, tolerance,
 pass), optionally writes it as JSON, and exits 1 if any check fails (2 on bad input).
 """
 
@@ -39,14 +39,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def load_target(target: str | Path):
-    """(plant, urdf text, name) of a robot argument (:mod:`modarm.targets`: assembly file,
+    """(plant, urdf text, name) of a robot argument (:mod:`modarm.assembly.targets`: assembly file,
     shipped assembly name, ``example:ur5`` / ``example:panda``, or a fixed-base URDF file,
     read by Pinocchio only: its meshes are not needed; gravity -9.81 m/s^2 along z)."""
-    from modarm.targets import TargetKind, load_target, resolve
+    from modarm.assembly.targets import TargetKind, load_target, resolve
 
     t = resolve(target)
     if t.kind is TargetKind.URDF:
-        from modarm.plant import Plant
+        from modarm.plant.plant import Plant
 
         return Plant.from_urdf(t.path), t.path.read_text(), t.name
     robot = load_target(target)
@@ -55,7 +55,7 @@ def load_target(target: str | Path):
 
 def run(args: argparse.Namespace) -> int:
     from modarm.decomposition import LocalSplit
-    from modarm.verify import Backend, VerifyOptions, verify_plant
+    from modarm.decomposition.verify import Backend, VerifyOptions, verify_plant
 
     plant, urdf, name = load_target(args.file)
     options = VerifyOptions(

@@ -52,10 +52,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _load(path: Path):
-    from modarm.robot import load_robot, robot_from_urdf
+    from modarm.assembly.robot import load_robot, robot_from_urdf
 
     if str(path).startswith("example:") or not (path.suffix or path.exists()):
-        from modarm.targets import load_target  # example:ur5, a shipped name (paper_b)
+        from modarm.assembly.targets import load_target  # example:ur5, a shipped name (paper_b)
 
         return load_target(str(path))
     if path.suffix.lower() in _URDF_SUFFIXES:

@@ -25,7 +25,7 @@ import abc
 
 import numpy as np
 
-from modarm.trajectories import Trajectory
+from modarm.control.trajectories import Trajectory
 
 
 class Controller(abc.ABC):

@@ -30,9 +30,9 @@ import pinocchio as pin
 from modarm.control.base import Controller
 from modarm.control.law import ct_acceleration, pd_law
 from modarm.control.params import ControllerParams
+from modarm.control.trajectories import Trajectory
 from modarm.errors import ControllerConfigError
-from modarm.plant import Plant
-from modarm.trajectories import Trajectory
+from modarm.plant.plant import Plant
 
 
 class GainSet(enum.Enum):

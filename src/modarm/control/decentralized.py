@@ -15,8 +15,8 @@ import numpy as np
 from modarm.control.base import Controller
 from modarm.control.joint import JointController, JointMeasurement, JointOutput, JointReference
 from modarm.control.params import ControllerParams
+from modarm.control.trajectories import Trajectory
 from modarm.errors import DimensionError
-from modarm.trajectories import Trajectory
 
 
 class DecentralizedController(Controller):

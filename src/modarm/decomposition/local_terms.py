@@ -58,7 +58,7 @@ import numpy as np
 
 from modarm.decomposition.local_function import JointKind, LocalFunction, sample_points
 from modarm.errors import DecompositionError, DimensionError
-from modarm.plant import Plant
+from modarm.plant.plant import Plant
 
 _REVOLUTE = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
 _PRISMATIC = ("JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")

@@ -17,7 +17,7 @@ decentralised joint controller has. :class:`Decomposition` holds all of them and
 coupling h_i, which needs the whole state.
 
 u_i is the net rigid-body torque of eq. (1). Joint friction is kept out of eq. (1) by
-:class:`modarm.plant.Plant`; with ``include_friction=True`` the (local) friction torque
+:class:`modarm.plant.plant.Plant`; with ``include_friction=True`` the (local) friction torque
 F_i(qd_i) = -(b_i qd_i + c_i sgn qd_i) is moved into f_i, f_i = M_i^-1 [-C_i qd_i - G_i + F_i],
 so that u_i is the actuator torque of a plant with friction.
 """
@@ -36,7 +36,7 @@ from modarm.decomposition.local_terms import (
     compute_local_terms,
 )
 from modarm.errors import DecompositionError, DimensionError
-from modarm.plant import Plant
+from modarm.plant.plant import Plant
 
 
 @dataclass(frozen=True)

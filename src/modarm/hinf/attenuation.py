@@ -185,12 +185,12 @@ def table_markdown(points: list[AttenuationPoint]) -> str:
 
 def write_study(points: list[AttenuationPoint], out: str | Path) -> dict:
     """attenuation.json, attenuation.md and fig_attenuation.png in ``out``; returns the json."""
-    from modarm import plots
+    from modarm.results import plots
 
     d = Path(out)
     d.mkdir(parents=True, exist_ok=True)
     data = summary(points)
-    from modarm.export import write_atomic
+    from modarm.util.atomic import write_atomic
 
     write_atomic(d / "attenuation.json", json.dumps(data, indent=2))
     write_atomic(d / "attenuation.md", table_markdown(points))

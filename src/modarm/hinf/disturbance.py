@@ -34,7 +34,7 @@ from modarm.decomposition import (
     minimax_fit,
 )
 from modarm.errors import VerificationError
-from modarm.results import SimulationResult
+from modarm.results.result import SimulationResult
 
 FIT_STRIDE = 20
 """Record samples per LP sample of the Assumption 2 fit of d_ij (1 kHz at h = 5e-5 s)."""

@@ -33,7 +33,7 @@ from modarm.hinf.inequality import (
     w_l2_norms,
     window_terms,
 )
-from modarm.results import CHECK_TIMES, SimulationResult
+from modarm.results.result import CHECK_TIMES, SimulationResult
 
 WINDOW_STARTS = (0.0, 5.0, 10.0)
 """t0 [s] of the windows [t0, T] on which eq. (44) is evaluated."""

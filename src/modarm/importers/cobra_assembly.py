@@ -12,7 +12,7 @@ The record (what Timor's ``ModuleAssembly`` writes; also accepted nested under a
 
 Timor's conventions give the modarm mate with twist 0: mated connector frames
 differ by RotX(pi) and the base connector sits at basePose * RotX(pi), which is
-exactly :func:`modarm.robot.compose_urdf`'s mate. Instances are named as Timor
+exactly :func:`modarm.assembly.robot.compose_urdf`'s mate. Instances are named as Timor
 names them: the module ID, and ``ID-1``, ``ID-2``, ... for repeats. The
 instance order is a breadth-first walk from the base, each module entered
 through the connector that mates its parent (which must be on the module's
@@ -26,11 +26,11 @@ from pathlib import Path
 
 import numpy as np
 
-from modarm.assembly import AssemblySpec, InstanceSpec, Pose
-from modarm.geometry import matrix_to_rpy
+from modarm.assembly.spec import AssemblySpec, InstanceSpec, Pose
 from modarm.importers.cobra import BASE_TYPE, CobraConnector, CobraSet
 from modarm.importers.cobra_json import Reader, load_json
-from modarm.library import Role, mate_problems
+from modarm.modules.library import Role, mate_problems
+from modarm.util.geometry import matrix_to_rpy
 
 #: Timor's gravity (Pinocchio's default) [m/s^2].
 TIMOR_GRAVITY = (0.0, 0.0, -9.81)

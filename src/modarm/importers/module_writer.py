@@ -2,7 +2,7 @@
 
 An importer turns its source format into :class:`ModuleSpec` objects and calls
 :func:`module_urdf`; the text is a module file of the format that
-:func:`modarm.library.parse_module` reads (see :mod:`modarm.library`). Poses are
+:func:`modarm.modules.library.parse_module` reads (see :mod:`modarm.modules.library`). Poses are
 4x4 homogeneous transforms [m] in the frame of the link that carries the item.
 
 Joints move about ``axis`` of their joint frame; ``JointSpec.origin`` is the
@@ -12,7 +12,7 @@ joint re-expresses the child body in the joint frame, see
 :mod:`modarm.importers.cobra`).
 
 A limit that is not set (infinite effort or velocity) is written as
-:data:`modarm.plant.UNLIMITED`, Pinocchio's own value for "no limit": urdfdom
+:data:`modarm.plant.plant.UNLIMITED`, Pinocchio's own value for "no limit": urdfdom
 rejects ``inf``.
 """
 
@@ -26,9 +26,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from lxml import etree
 
-from modarm.geometry import fmt, matrix_to_rpy
-from modarm.library import Gender, ModuleKind, Role
-from modarm.plant import UNLIMITED
+from modarm.modules.library import Gender, ModuleKind, Role
+from modarm.plant.plant import UNLIMITED
+from modarm.util.geometry import fmt, matrix_to_rpy
 
 _I4 = np.eye(4)
 
@@ -126,13 +126,14 @@ class JointSpec:
 
 @dataclass(frozen=True)
 class ConnectorSpec:
-    """A mating interface (see :class:`modarm.library.Connector`).
+    """A mating interface (see :class:`modarm.modules.library.Connector`).
 
     Attributes:
         name: connector name, kept verbatim from the source format.
         link: link carrying the connector.
         type, size: interface family and size text (empty: no size).
-        gender, role: see :class:`~modarm.library.Gender`, :class:`~modarm.library.Role`.
+        gender, role: see :class:`~modarm.modules.library.Gender`,
+            :class:`~modarm.modules.library.Role`.
         pose: connector frame in the link frame, z out of the mating face, (4, 4).
         twists_deg: allowed mounting angles about z [deg].
     """
@@ -231,7 +232,10 @@ def _joint(robot: etree._Element, joint: JointSpec) -> None:
 
 
 def module_urdf(spec: ModuleSpec) -> str:
-    """The module file text of ``spec`` (read back by :func:`modarm.library.parse_module`)."""
+    """The module file text of ``spec``.
+
+    Read back by :func:`modarm.modules.library.parse_module`.
+    """
     robot = etree.Element("robot", name=spec.name)
     if spec.comment:
         robot.append(etree.Comment(f" {spec.comment.replace('--', '- -')} "))

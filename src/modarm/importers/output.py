@@ -2,8 +2,8 @@
 
 :func:`write_import` builds the whole output folder in a temporary folder beside
 it, checks it the way modarm will use it (every module file parsed by
-:class:`~modarm.library.ModuleLibrary`, every assembly built by
-:func:`~modarm.robot.build_robot`), and only then renames it into place. Any
+:class:`~modarm.modules.library.ModuleLibrary`, every assembly built by
+:func:`~modarm.assembly.robot.build_robot`), and only then renames it into place. Any
 error leaves the target as it was.
 """
 
@@ -15,7 +15,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path, PurePosixPath
 
-from modarm.assembly import AssemblySpec, dump_assembly
+from modarm.assembly.spec import AssemblySpec, dump_assembly
 from modarm.errors import ImportOutputError
 from modarm.importers.module_writer import ModuleSpec, module_urdf
 
@@ -76,8 +76,8 @@ def write_import(
         ImportOutputError: ``out_dir`` is not empty (without ``force``) or cannot be written.
         ModarmError: a written module or assembly does not load (nothing is written then).
     """
-    from modarm.library import ModuleLibrary
-    from modarm.robot import build_robot
+    from modarm.assembly.robot import build_robot
+    from modarm.modules.library import ModuleLibrary
 
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():

@@ -109,7 +109,7 @@ class SimulationConfig:
         progress: show a tqdm bar on stderr; None = when stderr is a terminal.
         seed: recorded in the results (the reference loop itself is deterministic).
         error_window: (t0, t1) [s] of the max / RMS error metrics; None =
-            :func:`modarm.results.error_window` of the duration ([5, 20] s, or [T/4, T]).
+            :func:`modarm.results.result.error_window` of the duration ([5, 20] s, or [T/4, T]).
     """
 
     duration: float = 20.0

@@ -2,7 +2,7 @@
 
 * :func:`paper_case` ("paper_a" / "paper_b"): the assembly, the paper's reference and
   q(0) = [2, 2], qd(0) = 0.
-* :func:`default_case`: any robot with :func:`~modarm.trajectories.default_reference`
+* :func:`default_case`: any robot with :func:`~modarm.control.trajectories.default_reference`
   and q(0) = y_r(0) + 0.1 rad (clipped to the limits), qd(0) = 0.
 * :func:`build_controller` / :data:`COMPARISON`: the fuzzy controller and the four
   baselines (PD and computed torque, each with the paper's and the fair gains),
@@ -25,18 +25,18 @@ from modarm.control import (
     PDController,
     baseline_gains,
 )
-from modarm.errors import ControllerConfigError, SimulationDivergedError
-from modarm.joint_limits import joint_limits
-from modarm.paths import ASSEMBLIES_DIR
-from modarm.results import SimulationResult
-from modarm.sim.config import SimulationConfig
-from modarm.sim.simulate import simulate
-from modarm.trajectories import (
+from modarm.control.trajectories import (
     Trajectory,
     default_reference,
     paper_reference_a,
     paper_reference_b,
 )
+from modarm.errors import ControllerConfigError, SimulationDivergedError
+from modarm.plant.joint_limits import joint_limits
+from modarm.results.result import SimulationResult
+from modarm.sim.config import SimulationConfig
+from modarm.sim.simulate import simulate
+from modarm.util.paths import ASSEMBLIES_DIR
 
 PAPER_Q0 = (2.0, 2.0)
 """q(0) of section IV [rad]."""
@@ -85,7 +85,7 @@ class Case:
 
 def paper_case(name: str) -> Case:
     """Section IV configuration ``name`` ("paper_a" or "paper_b")."""
-    from modarm.robot import load_robot
+    from modarm.assembly.robot import load_robot
 
     refs = {"paper_a": paper_reference_a, "paper_b": paper_reference_b}
     if name not in refs:

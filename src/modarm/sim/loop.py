@@ -28,7 +28,7 @@ from modarm.control.tables import fuzzy_tables, gains_row
 from modarm.errors import DimensionError, SimulationDivergedError, SimulationError
 from modarm.fast.aba import UnsupportedJointError
 from modarm.fuzzy.tables import as_lists, law_scratch
-from modarm.results import CHECK_TIMES, error_window
+from modarm.results.result import CHECK_TIMES, error_window
 from modarm.sim import core as C
 from modarm.sim import divergence as D
 from modarm.sim.config import Backend, ControlMode, Integrator, SimulationConfig

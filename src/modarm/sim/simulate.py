@@ -1,4 +1,4 @@
-"""``simulate``: run one closed loop and return a :class:`~modarm.results.SimulationResult`."""
+"""``simulate``: one closed loop -> a :class:`~modarm.results.result.SimulationResult`."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ from modarm.actuation.profile import ActuatorProfile
 from modarm.actuation.setup import actuation_setup
 from modarm.control.base import Controller
 from modarm.errors import DimensionError, SimulationDivergedError
-from modarm.plant import Plant
-from modarm.results import SimulationResult, package_versions
+from modarm.plant.plant import Plant
+from modarm.results.result import SimulationResult, package_versions
 from modarm.sim.config import SimulationConfig
 from modarm.sim.loop import run_loop
 from modarm.sim.output import LoopOutput
@@ -45,7 +45,7 @@ def simulate(
         config: integrator settings (default: 20 s, RK4 at h = DEFAULT_STEP = 5e-5 s,
             compiled, q, qd, tau kept at 1 kHz and z at 100 Hz).
         z0: initial controller state (default ``controller.initial_state()``).
-        robot: optional :class:`modarm.robot.Robot`, for the record (name, file, sha256).
+        robot: optional :class:`modarm.assembly.robot.Robot`, for the record (name, file, sha256).
         extra: more JSON-serialisable entries for the record.
         actuation: the actuator / sensor profile (:mod:`modarm.actuation`; None: ideal).
             A profile with a control period runs SAMPLED at that period; the record then

@@ -236,7 +236,7 @@ def plan_step(
 
 def step_argument(text: str) -> float | None:
     """argparse type of ``--step``: "auto" (None) or a number (checked finite and > 0 by
-    the command, :func:`modarm.validate.finite`, which names the option).
+    the command, :func:`modarm.util.validate.finite`, which names the option).
 
     Raises:
         argparse.ArgumentTypeError: neither "auto" nor a number.

@@ -13,12 +13,12 @@ import numpy as np
 
 def warm_up() -> float:
     """Run 10 compiled steps of paper_a (compiling or loading the cache); returns the wall [s]."""
+    from modarm.assembly.robot import load_robot
     from modarm.control import DecentralizedController
-    from modarm.paths import ASSEMBLIES_DIR
-    from modarm.robot import load_robot
+    from modarm.control.trajectories import paper_reference_a
     from modarm.sim.config import SimulationConfig
     from modarm.sim.loop import run_loop
-    from modarm.trajectories import paper_reference_a
+    from modarm.util.paths import ASSEMBLIES_DIR
 
     t0 = time.perf_counter()
     robot = load_robot(ASSEMBLIES_DIR / "paper_a.yaml")

@@ -2,8 +2,8 @@
 
 A :class:`Draft` is an immutable assembly in progress (an empty world has no
 instances). What may mate is decided by the library's own rule,
-:func:`modarm.library.check_mate` and :func:`modarm.library.common_twists`; an
-attach is validated by composing the URDF with :func:`modarm.robot.compose_urdf`,
+:func:`modarm.modules.library.check_mate` and :func:`modarm.modules.library.common_twists`; an
+attach is validated by composing the URDF with :func:`modarm.assembly.robot.compose_urdf`,
 so a refused mate raises exactly the named error ``modarm assemble`` prints.
 
 An assembly that composes but is not yet a complete robot (a joint that moves
@@ -22,7 +22,14 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from modarm.assembly import AssemblySpec, InstanceSpec, Pose
+from modarm.assembly.robot import (
+    InstanceInfo,
+    build_robot,
+    compose_urdf,
+    instance_infos,
+    load_models,
+)
+from modarm.assembly.spec import AssemblySpec, InstanceSpec, Pose
 from modarm.errors import (
     AssemblyFormatError,
     ConnectorMismatchError,
@@ -31,8 +38,7 @@ from modarm.errors import (
     NoActuatedJointError,
     TwistNotAllowedError,
 )
-from modarm.library import ModuleKind, ModuleLibrary, check_mate, common_twists
-from modarm.robot import InstanceInfo, build_robot, compose_urdf, instance_infos, load_models
+from modarm.modules.library import ModuleKind, ModuleLibrary, check_mate, common_twists
 
 #: Key of the base's mounting point (the only free connector of an empty world).
 BASE_KEY = "base"
@@ -251,7 +257,7 @@ def connector_placement(robot, library: ModuleLibrary, draft: Draft, key: str, q
     """(4, 4) world placement of the free connector ``key`` at ``q`` (the base pose for
     :data:`BASE_KEY`)."""
     if key == BASE_KEY:
-        from modarm.geometry import transform
+        from modarm.util.geometry import transform
 
         return transform(draft.base.xyz, draft.base.rpy)
     inst_name, conn_name = key.split(".", 1)

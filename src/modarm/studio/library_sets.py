@@ -1,6 +1,6 @@
 """The module libraries the studio offers: the shipped one and each ``--modules`` folder.
 
-A library is one folder loaded with :meth:`modarm.library.ModuleLibrary.load`
+A library is one folder loaded with :meth:`modarm.modules.library.ModuleLibrary.load`
 (its files and the module sets in its sub-folders, e.g. ``modules/improv/``):
 ``modules/`` (``shipped``) and every ``--modules DIR``. An assembly is built
 from one library; the page lists each module with its set (the sub-folder it
@@ -14,9 +14,9 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from modarm import paths
 from modarm.errors import ModarmError
-from modarm.library import ModuleDef, ModuleLibrary
+from modarm.modules.library import ModuleDef, ModuleLibrary
+from modarm.util import paths
 
 SHIPPED = "shipped"
 

@@ -1,6 +1,7 @@
 """Verify and simulate from the studio, through the public APIs.
 
-* :func:`verify_table`: :func:`modarm.verify.verify_plant` (the table ``modarm verify`` prints).
+* :func:`verify_table`: :func:`modarm.decomposition.verify.verify_plant` (the table
+  ``modarm verify`` prints).
 * :class:`SimulationJob`: one closed-loop run on the compiled path
   (:class:`~modarm.sim.Backend` ``FAST``; a controller the compiled path does not
   run yet goes to ``REFERENCE``, and the status says so) in a background thread, through
@@ -41,7 +42,7 @@ class JobState(enum.Enum):
 
 def verify_table(robot, samples: int = 16, seed: int = 0) -> str:
     """The ``modarm verify`` table of ``robot`` (``samples`` random states)."""
-    from modarm.verify import VerifyOptions, verify_plant
+    from modarm.decomposition.verify import VerifyOptions, verify_plant
 
     report = verify_plant(
         robot.plant, VerifyOptions(samples=samples, seed=seed), urdf=robot.urdf, name=robot.name

@@ -18,10 +18,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from modarm.assembly import Pose, dump_assembly, load_assembly
+from modarm.assembly.spec import Pose, dump_assembly, load_assembly
 from modarm.errors import ModarmError
-from modarm.export import write_atomic
-from modarm.result_files import result_paths
+from modarm.results.files import result_paths
 from modarm.studio.draft import (
     Draft,
     attach,
@@ -39,6 +38,7 @@ from modarm.studio.runs import (
     verify_table,
 )
 from modarm.studio.scene import StudioScene, build_studio_scene, pose_commands
+from modarm.util.atomic import write_atomic
 
 
 def _triple(values, what: str) -> tuple[float, float, float]:

@@ -92,10 +92,10 @@ class LibraryBundle:
         return target
 
     def library(self):
-        """The :class:`modarm.library.ModuleLibrary` of the bundle (cached per process)."""
+        """The :class:`modarm.modules.library.ModuleLibrary` of the bundle (cached per process)."""
         lib = _LOADED.get(self.digest)
         if lib is None:
-            from modarm.library import ModuleLibrary
+            from modarm.modules.library import ModuleLibrary
 
             lib = ModuleLibrary.load(self.unpack())
             _LOADED[self.digest] = lib

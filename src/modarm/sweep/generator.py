@@ -3,10 +3,10 @@
 A serial assembly is a chain: the first instance sits on the base through one of
 its input connectors, every later instance mates one of its input connectors to
 a free output connector of the instance before it. Each mate is accepted only
-if the library's interface check :func:`modarm.library.check_mate` passes
+if the library's interface check :func:`modarm.modules.library.check_mate` passes
 (type, size, gender, twist), with the twist drawn from the twists both
 connectors and the inventory allow. Every finished chain is then built with
-:func:`modarm.robot.build_robot` (the full assembly checks, and the Pinocchio
+:func:`modarm.assembly.robot.build_robot` (the full assembly checks, and the Pinocchio
 model); a chain it rejects is never returned.
 
 Random sampling (:func:`generate_assemblies`): for each assembly a target DOF is
@@ -58,7 +58,7 @@ class GeneratedAssembly:
     """An assembly produced by the generator, already built and checked.
 
     Attributes:
-        spec: the :class:`modarm.assembly.AssemblySpec`.
+        spec: the :class:`modarm.assembly.spec.AssemblySpec`.
         spec_yaml: ``dump_assembly(spec)``.
         dof: number of actuated joints of the built robot.
         steps: the chain, base first.
@@ -82,7 +82,7 @@ class _Chains:
     """Move tables of an inventory over a library (all interface checks done once)."""
 
     def __init__(self, inventory: Inventory, library: Any) -> None:
-        from modarm.library import check_mate
+        from modarm.modules.library import check_mate
 
         inventory.check_against(library)
         self.inv = inventory
@@ -136,7 +136,7 @@ class _Chains:
 
     def spec(self, chain: list[Step]) -> Any:
         """The AssemblySpec of a chain (named from a hash of its content)."""
-        from modarm.assembly import AssemblySpec, InstanceSpec, dump_assembly
+        from modarm.assembly.spec import AssemblySpec, InstanceSpec, dump_assembly
 
         instances = tuple(
             InstanceSpec(
@@ -162,8 +162,8 @@ class _Chains:
 
     def build(self, chain: list[Step]) -> GeneratedAssembly | None:
         """Build and check a finished chain; None if the assembly checks reject it."""
-        from modarm.assembly import dump_assembly
-        from modarm.robot import build_robot
+        from modarm.assembly.robot import build_robot
+        from modarm.assembly.spec import dump_assembly
 
         key = tuple(chain)
         if key not in self._built:
@@ -267,7 +267,7 @@ def _no_assembly_error(inv: Inventory, ch: _Chains) -> SweepConfigError:
 def _load_library(inventory: Inventory, library: Any) -> Any:
     if library is not None:
         return library
-    from modarm.library import ModuleLibrary
+    from modarm.modules.library import ModuleLibrary
 
     return ModuleLibrary.load(inventory.library)
 

@@ -3,7 +3,7 @@
 An inventory file (YAML, see ``inventories/default.yaml``)::
 
     name: default
-    library: null            # module library folder; null = modarm.paths.MODULES_DIR,
+    library: null            # module library folder; null = modarm.util.paths.MODULES_DIR,
                              # a relative path is relative to the inventory file
     modules:                 # module name -> how many of it are on the shelf
       joint_module: 7
@@ -130,7 +130,7 @@ class Inventory:
         return dict(self.modules)
 
     def check_against(self, library: Any) -> None:
-        """Check the inventory against a :class:`modarm.library.ModuleLibrary`.
+        """Check the inventory against a :class:`modarm.modules.library.ModuleLibrary`.
 
         Raises:
             UnknownModuleError: a module is not in the library (lists the valid ones).

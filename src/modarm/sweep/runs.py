@@ -47,7 +47,7 @@ class RunParams:
             dt runs RK4 at that step, as before (same key, same run).
         settle_time: errors are measured on ``t >= settle_time`` [s].
         amplitude: largest reference amplitude A_j [rad] of
-            :func:`modarm.trajectories.default_reference`.
+            :func:`modarm.control.trajectories.default_reference`.
         margin: fraction of each joint range the reference keeps free at each end [0, 0.5).
         diverge_threshold: a run whose error exceeds this is "diverged" [rad].
     """
@@ -117,7 +117,7 @@ class RunTask:
     Attributes:
         assembly: assembly name.
         dof: number of actuated joints of the assembly.
-        spec_yaml: the assembly spec, as :func:`modarm.assembly.dump_assembly` writes it.
+        spec_yaml: the assembly spec, as :func:`modarm.assembly.spec.dump_assembly` writes it.
         params: run parameters.
         library: the module library the worker builds the assembly from (None: the
             worker's own default library); not part of the key.

@@ -1,8 +1,8 @@
 """Work functions of a sweep: one closed-loop run of one assembly -> :class:`RunMetrics`.
 
 Every work function takes a :class:`RunTask`, rebuilds the robot from its spec
-YAML through the normal interface checks (:func:`modarm.robot.build_robot`),
-tracks :func:`modarm.trajectories.default_reference` (a sum of sines that
+YAML through the normal interface checks (:func:`modarm.assembly.robot.build_robot`),
+tracks :func:`modarm.control.trajectories.default_reference` (a sum of sines that
 stays inside the joint limits, ``margin`` of each range kept free) and starts
 on the reference, q(0) = y_r(0), with qd(0) = 0.
 
@@ -33,7 +33,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from modarm.errors import SweepConfigError
-from modarm.plant import Plant
+from modarm.plant.plant import Plant
 from modarm.sweep.runs import ControllerKind, RunMetrics, RunParams, RunTask
 
 METRIC_SAMPLE_PERIOD = 1e-3  # [s] state samples kept for the metrics
@@ -59,10 +59,10 @@ class PDGains:
 
 
 def task_robot(task: RunTask):
-    """The :class:`modarm.robot.Robot` of the task's assembly (all assembly checks run), built
-    from the module library that travels with the task (else the worker's default one)."""
-    from modarm.assembly import parse_assembly
-    from modarm.robot import build_robot
+    """The :class:`modarm.assembly.robot.Robot` of the task's assembly (all assembly checks run),
+    built from the module library that travels with the task (else the worker's default one)."""
+    from modarm.assembly.robot import build_robot
+    from modarm.assembly.spec import parse_assembly
 
     library = task.library.library() if task.library is not None else None
     spec = parse_assembly(task.spec_yaml, source=f"<sweep {task.assembly}>")
@@ -71,7 +71,7 @@ def task_robot(task: RunTask):
 
 def task_reference(plant: Plant, params: RunParams):
     """The joint-limit-respecting reference for ``plant`` under ``params``."""
-    from modarm.trajectories import default_reference
+    from modarm.control.trajectories import default_reference
 
     return default_reference(
         plant.lower_limits, plant.upper_limits, amplitude=params.amplitude, margin=params.margin

@@ -24,7 +24,7 @@ import umsgpack
 from meshcat.servers.zmqserver import VIEWER_ROOT
 
 from modarm.errors import ViewerError
-from modarm.export import write_atomic
+from modarm.util.atomic import write_atomic
 from modarm.viewer.legend import LEGEND_JS
 from modarm.viewer.scene import SceneOptions
 from modarm.viewer.show import build_scene
@@ -128,9 +128,9 @@ def export_html(
     Needs no Meshcat server; the page needs no network.
 
     Args:
-        robot: a :class:`modarm.robot.Robot`.
+        robot: a :class:`modarm.assembly.robot.Robot`.
         results: what :func:`modarm.viewer.show.as_trajectory` accepts (e.g. a
-            :class:`modarm.results.SimulationResult`), or ``None`` for the robot at rest.
+            :class:`modarm.results.result.SimulationResult`), or ``None`` for the robot at rest.
         path: output file (parent folders are created).
         options: frames and joint axes.
         fps: animation frame rate [1/s].

@@ -25,7 +25,7 @@ import pinocchio as pin
 from meshcat.animation import Animation
 
 from modarm.errors import DimensionError, ResultsFormatError, ViewerError
-from modarm.result_files import RECORD_KEY
+from modarm.results.files import RECORD_KEY
 from modarm.viewer.paths import (
     ACTUAL_PATH_COLOR,
     DESIRED_PATH_COLOR,
@@ -36,9 +36,9 @@ from modarm.viewer.paths import (
 )
 from modarm.viewer.scene import GHOST_COLOR, GHOST_MATERIAL, RobotScene, SceneOptions, draw_robot
 
-#: Field names read from a results ``.npz`` (:mod:`modarm.results`).
+#: Field names read from a results ``.npz`` (:mod:`modarm.results.result`).
 TIME_FIELD, Q_FIELD = "t", "q"
-#: Names the reference motion may have, first match wins (``y`` in :mod:`modarm.results`).
+#: Names the reference motion may have, first match wins (``y`` in :mod:`modarm.results.result`).
 Q_REF_FIELDS = ("q_ref", "y")
 
 
@@ -113,7 +113,7 @@ class Trajectory:
     @classmethod
     def from_npz(cls, path: str | Path) -> Trajectory:
         """Read ``t`` (T,), ``q`` (T, n) and, if present, the reference ``q_ref`` or
-        ``y`` (T, n) from a results file (:meth:`modarm.results.SimulationResult.save`).
+        ``y`` (T, n) from a results file (:meth:`modarm.results.result.SimulationResult.save`).
 
         Raises:
             ResultsFormatError: the file is missing, unreadable or lacks ``t`` / ``q``.
@@ -134,7 +134,7 @@ class Trajectory:
                 source=str(path),
             )
         label = None
-        if RECORD_KEY in fields:  # the record inside the .npz (modarm.result_files)
+        if RECORD_KEY in fields:  # the record inside the .npz (modarm.results.files)
             try:
                 label = controller_label(json.loads(str(fields[RECORD_KEY])))
             except ValueError:

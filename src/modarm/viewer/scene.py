@@ -9,7 +9,7 @@ and the world placement of every node it drew for any configuration ``q``, so
 the same object poses the robot live (:meth:`RobotScene.display`) and feeds
 animations (:mod:`modarm.viewer.replay`).
 
-The robot argument is a :class:`modarm.robot.Robot` (``model``, ``visual_model``,
+The robot argument is a :class:`modarm.assembly.robot.Robot` (``model``, ``visual_model``,
 ``instances``); any object with those attributes works.
 """
 

@@ -53,7 +53,7 @@ def as_trajectory(results) -> Trajectory | None:
 
     Accepts ``None`` (no motion), a :class:`Trajectory`, a path to a results
     ``.npz``, a mapping with ``t``, ``q`` (and ``q_ref`` or ``y``) or an object
-    with those attributes (e.g. :class:`modarm.results.SimulationResult`).
+    with those attributes (e.g. :class:`modarm.results.result.SimulationResult`).
 
     Raises:
         ResultsFormatError: ``results`` has no ``t`` / ``q``.

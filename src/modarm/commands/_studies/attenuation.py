@@ -14,8 +14,8 @@ from pathlib import Path
 
 from modarm.errors import ControllerConfigError, SimulationError
 from modarm.hinf.attenuation import ATTENUATION_LEVELS, run_point, table_markdown, write_study
-from modarm.parallel import map_tasks
 from modarm.sim import DEFAULT_STEP, Backend
+from modarm.util.parallel import map_tasks
 
 NAME = "attenuation"
 HELP = "rho as attenuation level: measured L2 gain from w to e for rho in 0.02 .. 0.2"

@@ -29,7 +29,7 @@ from modarm.importers.hrdf.errors import (
     UnknownHrdfTypeError,
 )
 from modarm.importers.hrdf.values import parse_formula, parse_rotation, parse_translation
-from modarm.xml_safe import parse_xml
+from modarm.util.xml_safe import parse_xml
 
 VERSIONS = ("1.0.0", "1.1.0", "1.2.0", "1.3.0", "1.4.0", "1.5.0", "1.6.0")
 """HRDF versions read (FORMAT.md 1.6.0 lists these; a missing version means 1.0.0)."""

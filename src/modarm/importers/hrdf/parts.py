@@ -17,7 +17,7 @@ element                      module name                            links
 
 Frames follow HEBI's URDF: an element's input frame is its ``body`` link frame and the next
 element's input frame is its output frame. A modarm mate places the child at
-``T_out · Rz(twist) · Rx(pi) · T_in^-1`` (see :mod:`modarm.robot`); every input connector
+``T_out · Rz(twist) · Rx(pi) · T_in^-1`` (see :mod:`modarm.assembly.robot`); every input connector
 here sits at ``Rx(pi)`` (its z axis is the outward normal of the input face, -z of the body)
 and every output connector at the element's output frame, so a mate at twist 0 reproduces
 HEBI's chain exactly. Connector ``type`` is the HRDF interface (``X-AO`` actuator output,
@@ -39,7 +39,7 @@ import math
 
 import numpy as np
 
-from modarm.geometry import rpy_to_matrix, transform
+from modarm.assembly.robot import TOOL_CONNECTOR_TYPE
 from modarm.importers.hrdf import catalogue as cat
 from modarm.importers.hrdf.kit import (
     Actuator,
@@ -59,8 +59,8 @@ from modarm.importers.module_writer import (
     LinkSpec,
     ModuleSpec,
 )
-from modarm.library import Gender, ModuleKind, Role
-from modarm.robot import TOOL_CONNECTOR_TYPE
+from modarm.modules.library import Gender, ModuleKind, Role
+from modarm.util.geometry import rpy_to_matrix, transform
 
 INPUT_POSE = transform(rpy=(math.pi, 0.0, 0.0))
 """Input connector frame in the body frame (z out of the input face), (4, 4)."""

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from modarm.errors import OutputWriteError, ResultsFormatError
-from modarm.export import commit, write_temporary
+from modarm.util.atomic import commit, write_temporary
 
 RECORD_KEY = "record_json"
 """Name of the array inside the ``.npz`` that holds the JSON record."""

@@ -23,7 +23,7 @@ connector axis and must be one of the orientations both interfaces allow.
 
 ``library`` (optional) names the module library the assembly is built from,
 relative to the assembly file's folder (an imported kit says ``library: .``);
-without it the default library is used (:data:`modarm.paths.MODULES_DIR`).
+without it the default library is used (:data:`modarm.util.paths.MODULES_DIR`).
 """
 
 from __future__ import annotations
@@ -298,7 +298,7 @@ def load_assembly(path: str | Path) -> AssemblySpec:
     try:
         return parse_assembly(text, source=str(path))
     except ModarmError as err:
-        from modarm.yaml_lines import add_line
+        from modarm.util.yaml_lines import add_line
 
         add_line(err, text)
         raise

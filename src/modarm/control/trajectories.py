@@ -227,7 +227,7 @@ def default_reference(
     limits allow it) as y_j = c_j + A_j (0.6 sin(w1_j t + phi_j) + 0.4 sin(w2_j t)),
     w1_j = 1 + 0.25 j, w2_j = 2.1 + 0.3 j [rad/s], phi_j = 0.7 j, so
     lo_j + m_j <= y_j <= hi_j - m_j. Infinite limits count as +-pi, and so does
-    lo_j = hi_j = 0, the URDF way of writing "no limit" (:mod:`modarm.joint_limits`).
+    lo_j = hi_j = 0, the URDF way of writing "no limit" (:mod:`modarm.plant.joint_limits`).
 
     Args:
         lower, upper: joint limits, shape (n,) [rad or m].

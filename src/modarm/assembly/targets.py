@@ -2,11 +2,11 @@
 
 A target is, in this order:
 
-* ``example:NAME``: an example-robot-data arm of :data:`modarm.example_robots.CATALOGUE`
+* ``example:NAME``: an example-robot-data arm of :data:`modarm.assembly.example_robots.CATALOGUE`
   (``example:ur5``, ``example:panda``);
 * an existing file: an assembly (``.yaml`` / ``.yml``) or a fixed-base URDF (``.urdf``);
 * a shipped assembly named without a path or suffix (``paper_b``), looked up in
-  :data:`modarm.paths.ASSEMBLIES_DIR` (the package data of an installed wheel).
+  :data:`modarm.util.paths.ASSEMBLIES_DIR` (the package data of an installed wheel).
 
 Anything else raises :class:`~modarm.errors.UnknownTargetError` listing the valid names.
 """
@@ -49,7 +49,7 @@ class Target:
 
 def shipped_assemblies() -> dict[str, Path]:
     """Shipped assembly name -> file (``assemblies/*.yaml`` of the package data)."""
-    from modarm import paths
+    from modarm.util import paths
 
     folder = Path(paths.ASSEMBLIES_DIR)
     return {p.stem: p for p in sorted(folder.glob("*.yaml"))} if folder.is_dir() else {}
@@ -57,7 +57,7 @@ def shipped_assemblies() -> dict[str, Path]:
 
 def valid_names() -> list[str]:
     """Every name a target may take without a path (examples and shipped assemblies)."""
-    from modarm.example_robots import CATALOGUE
+    from modarm.assembly.example_robots import CATALOGUE
 
     return [EXAMPLE_PREFIX + n for n in CATALOGUE] + list(shipped_assemblies())
 
@@ -71,7 +71,7 @@ def resolve(target: str | Path) -> Target:
     """
     text = str(target)
     if text.startswith(EXAMPLE_PREFIX):
-        from modarm.example_robots import CATALOGUE
+        from modarm.assembly.example_robots import CATALOGUE
 
         name = text[len(EXAMPLE_PREFIX) :]
         if name not in CATALOGUE:
@@ -99,16 +99,16 @@ def resolve(target: str | Path) -> Target:
 
 
 def load_target(target: str | Path, *, library=None):
-    """The :class:`modarm.robot.Robot` a robot argument names (see :func:`resolve`)."""
+    """The :class:`modarm.assembly.robot.Robot` a robot argument names (see :func:`resolve`)."""
     t = resolve(target)
     if t.kind is TargetKind.EXAMPLE:
-        from modarm.example_robots import load_example_robot
+        from modarm.assembly.example_robots import load_example_robot
 
         return load_example_robot(t.name)
     if t.kind is TargetKind.URDF:
-        from modarm.robot import robot_from_urdf
+        from modarm.assembly.robot import robot_from_urdf
 
         return robot_from_urdf(t.path)
-    from modarm.robot import load_robot
+    from modarm.assembly.robot import load_robot
 
     return load_robot(t.path, library)

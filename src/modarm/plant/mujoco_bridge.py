@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from modarm.errors import ModarmError, VerificationError
-from modarm.plant import Plant
+from modarm.plant.plant import Plant
 
 
 def _import_mujoco():
@@ -34,7 +34,7 @@ def mujoco_urdf(urdf: str) -> str:
     """URDF text prepared for MuJoCo (see the module docstring)."""
     from lxml import etree
 
-    from modarm.xml_safe import parse_xml
+    from modarm.util.xml_safe import parse_xml
 
     root = parse_xml(urdf.encode(), source="<urdf>")
     for tag in ("visual", "collision"):

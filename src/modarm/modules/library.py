@@ -32,7 +32,6 @@ from types import MappingProxyType
 import numpy as np
 from lxml import etree
 
-from modarm import paths
 from modarm.errors import (
     ConnectorMismatchError,
     DuplicateModuleError,
@@ -43,8 +42,9 @@ from modarm.errors import (
     TwistNotAllowedError,
     UnknownModuleError,
 )
-from modarm.geometry import transform
-from modarm.xml_safe import parse_xml_file
+from modarm.util import paths
+from modarm.util.geometry import transform
+from modarm.util.xml_safe import parse_xml_file
 
 MODARM_TAGS = ("module", "connector", "actuator")
 ACTUATED_TYPES = ("revolute", "continuous", "prismatic")
@@ -601,7 +601,9 @@ class ModuleLibrary:
 
     @classmethod
     def load(cls, directory: str | Path | None = None) -> ModuleLibrary:
-        """Parse every module file under ``directory`` (default :data:`modarm.paths.MODULES_DIR`).
+        """Parse every module file under ``directory``.
+
+        Default :data:`modarm.util.paths.MODULES_DIR`.
 
         Raises:
             DuplicateModuleError: two files define one module name.

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from modarm.robot import Robot
+from modarm.assembly.robot import Robot
 
 
 @dataclass(frozen=True)

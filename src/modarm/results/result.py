@@ -2,7 +2,7 @@
 
 A run is saved as ``run.npz`` (the arrays and the record) with ``run.json`` (the
 record again: assembly name, file and sha256, controller with all its parameters,
-simulation settings, package versions, seed, metrics); see :mod:`modarm.result_files`.
+simulation settings, package versions, seed, metrics); see :mod:`modarm.results.files`.
 """
 
 from __future__ import annotations
@@ -116,9 +116,9 @@ class SimulationResult:
     def save(self, path: str | Path) -> tuple[Path, Path]:
         """Write ``<stem>.npz`` (arrays + record) and ``<stem>.json`` (the record); returns both.
 
-        See :mod:`modarm.result_files` (one atomic unit, stem kept exactly as given).
+        See :mod:`modarm.results.files` (one atomic unit, stem kept exactly as given).
         """
-        from modarm.result_files import save_result
+        from modarm.results.files import save_result
 
         names = ARRAYS + SENSED_ARRAYS
         return save_result({k: getattr(self, k) for k in names}, self.record, path)
@@ -130,7 +130,7 @@ class SimulationResult:
         Raises:
             ResultsFormatError: missing, corrupt or mismatched files.
         """
-        from modarm.result_files import load_result
+        from modarm.results.files import load_result
 
         try:
             arrays, record = load_result(path, ARRAYS + SENSED_ARRAYS)

@@ -13,7 +13,7 @@ import os
 from importlib import resources
 from pathlib import Path
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
+REPO_ROOT = Path(__file__).resolve().parents[3]
 """The source tree this package was imported from (meaningful for a checkout only)."""
 
 

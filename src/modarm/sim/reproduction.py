@@ -19,7 +19,7 @@ import numpy as np
 
 from modarm.control import ControllerParams, FuzzyConfig
 from modarm.fuzzy import MembershipKind
-from modarm.results import CHECK_TIMES, WINDOW
+from modarm.results.result import CHECK_TIMES, WINDOW
 from modarm.sim import Backend, SimulationConfig
 from modarm.sim.experiments import COMPARISON, paper_case, run_case
 

@@ -18,7 +18,7 @@ import pinocchio as pin
 from lxml import etree
 
 from modarm.errors import UnsupportedJointError
-from modarm.xml_safe import parse_xml
+from modarm.util.xml_safe import parse_xml
 
 SUPPORTED_TYPES = ("continuous", "fixed", "prismatic", "revolute")
 """URDF joint types a modarm plant can hold (continuous as an unlimited revolute)."""

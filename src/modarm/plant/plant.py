@@ -86,7 +86,7 @@ class Plant:
             urdf: path to the URDF file.
             gravity: gravity vector in the world frame [m/s^2], shape (3,).
         """
-        from modarm.urdf_joints import build_model
+        from modarm.plant.urdf_joints import build_model
 
         try:
             text = Path(urdf).read_text()

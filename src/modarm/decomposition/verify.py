@@ -48,8 +48,8 @@ from modarm.decomposition import (
     joint_kinds,
 )
 from modarm.errors import VerificationError
-from modarm.mujoco_bridge import compare_with_mujoco
-from modarm.plant import Plant
+from modarm.plant.mujoco_bridge import compare_with_mujoco
+from modarm.plant.plant import Plant
 
 
 class CheckKind(Enum):
@@ -198,7 +198,7 @@ class VerificationReport:
 
     def write_json(self, path: str | Path) -> None:
         """Write :meth:`to_dict` to ``path`` atomically (OutputWriteError if it cannot)."""
-        from modarm.export import write_atomic
+        from modarm.util.atomic import write_atomic
 
         write_atomic(path, json.dumps(self.to_dict(), indent=2) + "\n")
 

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from modarm.results import WINDOW, SimulationResult
+from modarm.results.result import WINDOW, SimulationResult
 
 CONFIG_TITLES = {"paper_a": "Configuration a", "paper_b": "Configuration b"}
 CONTROLLER_TITLES = {
@@ -84,7 +84,7 @@ def _save(plt, fig, path: str | Path, title: str, caption: str = "") -> Path:
     fig.tight_layout(rect=(0.0, bottom, 1.0, 1.0))
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    from modarm.export import write_atomic
+    from modarm.util.atomic import write_atomic
 
     try:
         write_atomic(out, lambda fh: fig.savefig(fh, format=out.suffix[1:] or "png", dpi=110))

@@ -8,7 +8,7 @@ would be an empty reference range or a torque limit of 0 N.m. Here:
 
 * position: lower == upper == 0, or a non-finite bound, is "no limit given" (+-inf);
   lower == upper != 0 and lower > upper stay as written (a joint that cannot move is
-  refused by :func:`modarm.trajectories.default_reference`, naming it);
+  refused by :func:`modarm.control.trajectories.default_reference`, naming it);
 * effort, velocity: a value <= 0 or non-finite is "no limit given" (inf).
 
 Each joint whose limit is read as "not given" is reported once per (plant, joint,
@@ -68,7 +68,9 @@ def _positive_or_inf(
 
 
 def joint_limits(plant, *, report: bool = True) -> JointLimits:
-    """:class:`JointLimits` of ``plant`` (a :class:`modarm.plant.Plant`); see the module docstring.
+    """:class:`JointLimits` of ``plant`` (a :class:`modarm.plant.plant.Plant`).
+
+    See the module docstring.
 
     Args:
         report: warn (:class:`NoLimitGiven`) once per joint and quantity read as not given.

@@ -1,4 +1,4 @@
-"""Catalogue arms from ``example-robot-data`` as :class:`modarm.robot.Robot` objects.
+"""Catalogue arms from ``example-robot-data`` as :class:`modarm.assembly.robot.Robot` objects.
 
 Only the robot files of the wheel are used (its Python loader is a separate
 package that pins an older release); the URDF is loaded with Pinocchio as any
@@ -12,10 +12,10 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from modarm.assembly.robot import Robot, load_models, robot_from_urdf
 from modarm.errors import UnknownModuleError
-from modarm.paths import example_robot_data_dir
-from modarm.plant import Plant
-from modarm.robot import Robot, load_models, robot_from_urdf
+from modarm.plant.plant import Plant
+from modarm.util.paths import example_robot_data_dir
 
 
 @dataclass(frozen=True)

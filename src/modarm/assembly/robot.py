@@ -25,7 +25,7 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
-from modarm.assembly import AssemblySpec, load_assembly
+from modarm.assembly.spec import AssemblySpec, load_assembly
 from modarm.errors import (
     AssemblyError,
     AssemblyFormatError,
@@ -38,10 +38,10 @@ from modarm.errors import (
     TwistNotAllowedError,
     UnknownInstanceError,
 )
-from modarm.geometry import fmt, inverse, matrix_to_rpy, rot_x, rot_z, transform
-from modarm.library import ACTUATED_TYPES, Connector, ModuleDef, ModuleLibrary, check_mate
-from modarm.plant import Plant
-from modarm.xml_safe import parse_xml
+from modarm.modules.library import ACTUATED_TYPES, Connector, ModuleDef, ModuleLibrary, check_mate
+from modarm.plant.plant import Plant
+from modarm.util.geometry import fmt, inverse, matrix_to_rpy, rot_x, rot_z, transform
+from modarm.util.xml_safe import parse_xml
 
 BASE_LINK = "base_link"
 #: Connector type of a tool flange (CoBRA's ``eef``): preferred as the tool frame.
@@ -299,7 +299,7 @@ def load_models(
     source: str | None = None,
 ) -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel]:
     """Pinocchio model and visual/collision geometry from URDF text, armature applied."""
-    from modarm.urdf_joints import build_model
+    from modarm.plant.urdf_joints import build_model
 
     model, norm = build_model(urdf_text, source=source)  # continuous -> unlimited revolute
     try:
@@ -425,7 +425,7 @@ def load_robot(path: str | Path, library: ModuleLibrary | None = None) -> Robot:
             library = ModuleLibrary.load(spec.library_dir())
         return build_robot(spec, library, source=Path(path))
     except (AssemblyError, ModuleLibraryError) as err:  # name the chain entry's line
-        from modarm.yaml_lines import add_line
+        from modarm.util.yaml_lines import add_line
 
         add_line(err, Path(path).read_text())
         raise

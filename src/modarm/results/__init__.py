@@ -1,0 +1,1 @@
+"""Results (after the simulation): the result type, its files, the figures."""
