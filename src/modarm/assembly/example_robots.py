@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from modarm.assembly.robot import Robot, load_models, robot_from_urdf
+from modarm.assembly.robot import Robot, robot_from_urdf
 from modarm.errors import UnknownModuleError
 from modarm.plant.plant import Plant
 from modarm.util.paths import example_robot_data_dir
@@ -74,12 +74,12 @@ def load_example_robot(name: str, *, gravity: object = (0.0, 0.0, -9.81)) -> Rob
     )
     if entry.keep_joints is None:
         return robot
-    model, visual, collision = load_models(
-        robot.urdf, gravity=gravity, mesh_dirs=[str(root.parent.parent)], source=str(path)
-    )
+    model = robot.model  # reduced below from the models just built, not from a second read
     lock = [model.getJointId(n) for n in model.names[1:] if n not in entry.keep_joints]
     q0 = pin.neutral(model)
-    reduced, (rvis, rcol) = pin.buildReducedModel(model, [visual, collision], lock, q0)
+    reduced, (rvis, rcol) = pin.buildReducedModel(
+        model, [robot.visual_model, robot.collision_model], lock, q0
+    )
     reduced.gravity.linear = np.asarray(gravity, dtype=float)
     kept = tuple(i for i in robot.instances if i.name in entry.keep_joints)
     return Robot(

@@ -12,14 +12,25 @@ mated in the same way to the base frame (the assembly's base pose).
 Names in the composed URDF are ``<instance>_<name>`` (links, joints), mounts are
 fixed joints ``<instance>_mount``, connectors become Pinocchio frames
 ``<instance>_<connector>_connector``.
+
+Data path, each step once: the library holds every module parsed
+(:attr:`~modarm.modules.library.ModuleDef.element`); :func:`compose_urdf` copies the
+instances' links and joints into one tree and writes its text once (:attr:`Robot.urdf`,
+for export, the viewer and MuJoCo); Pinocchio reads the model and the visual and
+collision geometry from that one text (continuous joints rewritten in the tree, the text
+written once more only for an assembly that has them); the armature comes from the
+modules' rotor inertia, never from parsing the text back.
 """
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 import pinocchio as pin
@@ -40,8 +51,8 @@ from modarm.errors import (
 )
 from modarm.modules.library import ACTUATED_TYPES, Connector, ModuleDef, ModuleLibrary, check_mate
 from modarm.plant.plant import Plant
+from modarm.plant.urdf_joints import PlantUrdf, as_revolute, build_model, read_urdf
 from modarm.util.geometry import fmt, inverse, matrix_to_rpy, rot_x, rot_z, transform
-from modarm.util.xml_safe import parse_xml
 
 BASE_LINK = "base_link"
 #: Connector type of a tool flange (CoBRA's ``eef``): preferred as the tool frame.
@@ -155,12 +166,30 @@ def _find_connector(
     return by_name[name]
 
 
-def compose_urdf(spec: AssemblySpec, library: ModuleLibrary) -> tuple[str, dict]:
-    """Validate the mates of ``spec`` and write the composed URDF text.
+@dataclass(frozen=True)
+class Composition:
+    """An assembly composed into one URDF tree (:func:`compose_urdf`).
 
-    Returns:
-        (urdf_text, info) where info holds per-instance modules, link and joint names,
-        connector frames (link, placement) and the set of mated connectors.
+    Attributes:
+        urdf: the composed URDF text, written once (export, viewer, MuJoCo).
+        plant_urdf: what Pinocchio reads: ``urdf`` itself (the same object) unless the
+            assembly has continuous joints, and the modules' rotor inertia per joint.
+        modules: the module of each instance, by instance name.
+        links: each instance's link names in the composed URDF.
+        joints: each instance's actuated joint names in the composed URDF.
+        used: mated parent connectors ``'<instance>.<connector>'`` -> child instance.
+    """
+
+    urdf: str
+    plant_urdf: PlantUrdf
+    modules: Mapping[str, ModuleDef]
+    links: Mapping[str, tuple[str, ...]]
+    joints: Mapping[str, tuple[str, ...]]
+    used: Mapping[str, str]
+
+
+def compose_urdf(spec: AssemblySpec, library: ModuleLibrary) -> Composition:
+    """Validate the mates of ``spec`` and compose its URDF (module docstring).
 
     Raises:
         UnknownModuleError, UnknownInstanceError, ConnectorNotFoundError,
@@ -219,12 +248,12 @@ def compose_urdf(spec: AssemblySpec, library: ModuleLibrary) -> tuple[str, dict]
         modules[inst.name] = module
         t = _mate_transform(parent_frame, child_conn, inst.twist_deg)
 
-        mod_el = parse_xml(module.urdf.encode(), source=str(module.source))
         rename = {lk: f"{inst.name}_{lk}" for lk in module.links}
         links, joints = [], []
-        for el in mod_el:
-            if el.tag not in ("link", "joint"):
+        for held in module.element:
+            if held.tag not in ("link", "joint"):
                 continue
+            el = copy.deepcopy(held)  # the library's tree stays as parsed
             new = f"{inst.name}_{el.get('name')}"
             if new in names_seen:
                 raise AssemblyFormatError(
@@ -278,44 +307,52 @@ def compose_urdf(spec: AssemblySpec, library: ModuleLibrary) -> tuple[str, dict]
     if rotor:
         for jname, val in rotor.items():
             etree.SubElement(robot_el, "actuator", joint=jname, rotor_inertia=repr(float(val)))
-    text = etree.tostring(
+    text = _urdf_text(robot_el)
+    unlimited = as_revolute(robot_el)  # after the export text: Pinocchio's copy only
+    plant_urdf = PlantUrdf(
+        _urdf_text(robot_el) if unlimited else text, unlimited, MappingProxyType(rotor)
+    )
+    return Composition(
+        urdf=text,
+        plant_urdf=plant_urdf,
+        modules=MappingProxyType(modules),
+        links=MappingProxyType(instance_links),
+        joints=MappingProxyType(instance_joints),
+        used=MappingProxyType(used),
+    )
+
+
+def _urdf_text(robot_el: etree._Element) -> str:
+    return etree.tostring(
         robot_el, pretty_print=True, xml_declaration=True, encoding="utf-8"
     ).decode()
-    info = {"modules": modules, "links": instance_links, "joints": instance_joints, "used": used}
-    return text, info
-
-
-def read_rotor_inertia(urdf_text: str) -> dict[str, float]:
-    """The ``<actuator joint= rotor_inertia=>`` entries of a modarm URDF [kg.m^2]."""
-    root = parse_xml(urdf_text.encode(), source="urdf")
-    return {el.get("joint"): float(el.get("rotor_inertia", 0.0)) for el in root.findall("actuator")}
 
 
 def load_models(
-    urdf_text: str,
+    urdf: PlantUrdf,
     *,
     gravity: object,
     mesh_dirs: list[str] | None = None,
     source: str | None = None,
 ) -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel]:
-    """Pinocchio model and visual/collision geometry from URDF text, armature applied."""
-    from modarm.plant.urdf_joints import build_model
+    """Pinocchio model and visual/collision geometry from one URDF text, armature applied.
 
-    model, norm = build_model(urdf_text, source=source)  # continuous -> unlimited revolute
+    Args:
+        urdf: the text Pinocchio reads and the armature (:func:`compose_urdf` for an
+            assembly, :func:`modarm.plant.urdf_joints.read_urdf` for a URDF file).
+        gravity: gravity vector in the world frame [m/s^2], shape (3,).
+    """
+    model = build_model(urdf, source=source)
     try:
         visual = pin.buildGeomFromUrdfString(
-            model, norm.text, pin.GeometryType.VISUAL, package_dirs=mesh_dirs or []
+            model, urdf.text, pin.GeometryType.VISUAL, package_dirs=mesh_dirs or []
         )
         collision = pin.buildGeomFromUrdfString(
-            model, norm.text, pin.GeometryType.COLLISION, package_dirs=mesh_dirs or []
+            model, urdf.text, pin.GeometryType.COLLISION, package_dirs=mesh_dirs or []
         )
     except (RuntimeError, ValueError) as err:
         raise ModuleFormatError(f"Pinocchio cannot load the URDF: {err}", source=source) from err
     model.gravity.linear = np.asarray(gravity, dtype=float)
-    for jname, val in read_rotor_inertia(urdf_text).items():
-        if model.existJointName(jname):
-            jid = model.getJointId(jname)
-            model.armature[model.joints[jid].idx_v] = val
     return model, visual, collision
 
 
@@ -335,16 +372,16 @@ def _check_moving_inertia(
             )
 
 
-def instance_infos(spec: AssemblySpec, info: dict) -> tuple[InstanceInfo, ...]:
-    """The instances of ``spec`` with their colours, links and joints (``info`` from
+def instance_infos(spec: AssemblySpec, comp: Composition) -> tuple[InstanceInfo, ...]:
+    """The instances of ``spec`` with their colours, links and joints (``comp`` from
     :func:`compose_urdf`)."""
     return tuple(
         InstanceInfo(
             name=inst.name,
             module=inst.module,
             color=PALETTE[i % len(PALETTE)],
-            links=info["links"][inst.name],
-            joints=info["joints"][inst.name],
+            links=comp.links[inst.name],
+            joints=comp.joints[inst.name],
         )
         for i, inst in enumerate(spec.instances)
     )
@@ -359,15 +396,18 @@ def build_robot(
         AssemblyError subclasses for bad mates; ModuleLibraryError subclasses for bad modules.
     """
     library = library if library is not None else ModuleLibrary.load()
-    urdf, info = compose_urdf(spec, library)
+    comp = compose_urdf(spec, library)
     model, visual, collision = load_models(
-        urdf, gravity=spec.gravity, mesh_dirs=[str(library.directory)], source=spec.source
+        comp.plant_urdf,
+        gravity=spec.gravity,
+        mesh_dirs=[str(library.directory)],
+        source=spec.source,
     )
-    owner = {j: inst for inst, js in info["joints"].items() for j in js}
+    owner = {j: inst for inst, js in comp.joints.items() for j in js}
     _check_moving_inertia(model, owner, spec.source)
 
     for inst in spec.instances:
-        mod: ModuleDef = info["modules"][inst.name]
+        mod: ModuleDef = comp.modules[inst.name]
         for conn in mod.connectors.values():
             link_frame = model.getFrameId(f"{inst.name}_{conn.link}")
             frame = model.frames[link_frame]
@@ -382,24 +422,22 @@ def build_robot(
             )
     last = spec.instances[-1]
     free = [
-        c
-        for c in info["modules"][last.name].outputs()
-        if f"{last.name}.{c.name}" not in info["used"]
+        c for c in comp.modules[last.name].outputs() if f"{last.name}.{c.name}" not in comp.used
     ]
     free.sort(key=lambda c: (c.type != TOOL_CONNECTOR_TYPE, c.name != "tcp", c.name))
     tool = (
         f"{last.name}_{free[0].name}_connector"
         if free
-        else f"{last.name}_" + info["modules"][last.name].links[-1]
+        else f"{last.name}_" + comp.modules[last.name].links[-1]
     )
 
-    instances = instance_infos(spec, info)
+    instances = instance_infos(spec, comp)
     sha = None
     if source is not None and Path(source).is_file():
         sha = hashlib.sha256(Path(source).read_bytes()).hexdigest()
     return Robot(
         name=spec.name,
-        urdf=urdf,
+        urdf=comp.urdf,
         model=model,
         visual_model=visual,
         collision_model=collision,
@@ -449,7 +487,10 @@ def robot_from_urdf(
     except (OSError, UnicodeDecodeError) as err:
         raise ModuleFormatError(f"cannot read the URDF: {err}", source=str(urdf_path)) from err
     model, visual, collision = load_models(
-        text, gravity=gravity, mesh_dirs=mesh_dirs, source=str(urdf_path)
+        read_urdf(text, source=str(urdf_path)),
+        gravity=gravity,
+        mesh_dirs=mesh_dirs,
+        source=str(urdf_path),
     )
     instances = []
     for j in range(1, model.njoints):

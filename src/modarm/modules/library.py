@@ -23,6 +23,7 @@ Compatibility is decided by these data alone (:func:`check_mate`).
 
 from __future__ import annotations
 
+import copy
 import enum
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -140,7 +141,8 @@ class ModuleDef:
         kind: see :class:`ModuleKind`.
         description: one line of text.
         source: the module file.
-        urdf: the module's URDF text with modarm elements removed.
+        element: the module's parsed ``<robot>`` with modarm elements removed (read-only:
+            the assembly copies its links and joints; :attr:`urdf` is its text).
         root_link: the link that mates to the parent.
         links: link names in file order.
         actuated_joints: names of revolute/continuous/prismatic joints.
@@ -153,7 +155,7 @@ class ModuleDef:
     kind: ModuleKind
     description: str
     source: Path
-    urdf: str
+    element: etree._Element = field(compare=False, repr=False)
     root_link: str
     links: tuple[str, ...]
     actuated_joints: tuple[str, ...]
@@ -165,6 +167,11 @@ class ModuleDef:
     def dof(self) -> int:
         """Number of actuated joints."""
         return len(self.actuated_joints)
+
+    @property
+    def urdf(self) -> str:
+        """The module's URDF text with modarm elements removed."""
+        return etree.tostring(self.element, encoding="unicode")
 
     def inputs(self) -> list[Connector]:
         """Connectors that can face the parent."""
@@ -562,7 +569,7 @@ def parse_module(path: Path, *, library: Path | None = None) -> ModuleDef:
     if not any(c.is_input for c in connectors.values()):
         raise ModuleFormatError("module declares no input connector", source=source)
 
-    stripped = etree.fromstring(etree.tostring(robot))
+    stripped = copy.deepcopy(robot)
     for tag in MODARM_TAGS:
         for el in stripped.findall(tag):
             stripped.remove(el)
@@ -571,7 +578,7 @@ def parse_module(path: Path, *, library: Path | None = None) -> ModuleDef:
         kind=kind,
         description=meta.get("description", ""),
         source=path,
-        urdf=etree.tostring(stripped, encoding="unicode"),
+        element=stripped,
         root_link=root,
         links=tuple(links),
         actuated_joints=tuple(actuated),

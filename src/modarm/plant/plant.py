@@ -82,11 +82,15 @@ class Plant:
     ) -> Plant:
         """Load a plant from a URDF file (fixed base).
 
+        Continuous joints become unlimited revolute joints and modarm's ``<actuator
+        rotor_inertia=>`` entries the armature, as for every robot
+        (:func:`modarm.plant.urdf_joints.read_urdf`).
+
         Args:
             urdf: path to the URDF file.
             gravity: gravity vector in the world frame [m/s^2], shape (3,).
         """
-        from modarm.plant.urdf_joints import build_model
+        from modarm.plant.urdf_joints import build_model, read_urdf
 
         try:
             text = Path(urdf).read_text()
@@ -94,7 +98,7 @@ class Plant:
             from modarm.errors import ModuleFormatError
 
             raise ModuleFormatError(f"cannot read the URDF: {err}", source=str(urdf)) from err
-        model, _ = build_model(text, source=str(urdf))  # continuous -> unlimited revolute
+        model = build_model(read_urdf(text, source=str(urdf)), source=str(urdf))
         model.gravity.linear = _vec("gravity", gravity, 3)
         return cls(model, name=name or Path(urdf).stem)
 

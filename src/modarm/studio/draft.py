@@ -247,9 +247,11 @@ def preview(draft: Draft, library: ModuleLibrary):
         return None, False, f"{type(err).__name__}: {err}"
     except DanglingModuleError as err:
         reason = f"{type(err).__name__}: {err}"
-    urdf, info = compose_urdf(spec, library)
-    model, visual, _ = load_models(urdf, gravity=spec.gravity, mesh_dirs=[str(library.directory)])
-    instances = instance_infos(spec, info)
+    comp = compose_urdf(spec, library)
+    model, visual, _ = load_models(
+        comp.plant_urdf, gravity=spec.gravity, mesh_dirs=[str(library.directory)]
+    )
+    instances = instance_infos(spec, comp)
     return Preview(spec.name, model, visual, instances), False, reason
 
 
