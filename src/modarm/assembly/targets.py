@@ -112,3 +112,16 @@ def load_target(target: str | Path, *, library=None):
     from modarm.assembly.robot import load_robot
 
     return load_robot(t.path, library)
+
+
+def load_plant_target(target: str | Path):
+    """(plant, urdf text, name) of a robot argument (see :func:`resolve`) for the checks that
+    need the dynamics only: a URDF file is read by Pinocchio alone (its meshes are not
+    needed; gravity -9.81 m/s^2 along z), anything else is built as by :func:`load_target`."""
+    t = resolve(target)
+    if t.kind is TargetKind.URDF:
+        from modarm.plant.plant import Plant
+
+        return Plant.from_urdf(t.path), t.path.read_text(), t.name
+    robot = load_target(target)
+    return robot.plant, robot.urdf, robot.name

@@ -7,7 +7,8 @@ pass), optionally writes it as JSON, and exits 1 if any check fails (2 on bad in
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
+
+from modarm.assembly.targets import load_plant_target
 
 NAME = "verify"
 HELP = "check the subsystem split of eq. (2)-(5) of an assembly (or URDF) numerically"
@@ -38,26 +39,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def load_target(target: str | Path):
-    """(plant, urdf text, name) of a robot argument (:mod:`modarm.assembly.targets`: assembly file,
-    shipped assembly name, ``example:ur5`` / ``example:panda``, or a fixed-base URDF file,
-    read by Pinocchio only: its meshes are not needed; gravity -9.81 m/s^2 along z)."""
-    from modarm.assembly.targets import TargetKind, load_target, resolve
-
-    t = resolve(target)
-    if t.kind is TargetKind.URDF:
-        from modarm.plant.plant import Plant
-
-        return Plant.from_urdf(t.path), t.path.read_text(), t.name
-    robot = load_target(target)
-    return robot.plant, robot.urdf, robot.name
-
-
 def run(args: argparse.Namespace) -> int:
     from modarm.decomposition import LocalSplit
     from modarm.decomposition.verify import Backend, VerifyOptions, verify_plant
 
-    plant, urdf, name = load_target(args.file)
+    plant, urdf, name = load_plant_target(args.file)
     options = VerifyOptions(
         samples=args.samples,
         seed=args.seed,

@@ -16,13 +16,10 @@ import sys
 import webbrowser
 from pathlib import Path
 
-from modarm.errors import ModarmError
+from modarm.assembly.targets import load_target
 
 NAME = "view"
 HELP = "show an assembly (and optionally a simulation replay) in the Meshcat browser viewer"
-
-_URDF_SUFFIXES = (".urdf",)
-_ASSEMBLY_SUFFIXES = (".yaml", ".yml")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -51,31 +48,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--fps", type=float, default=30.0, help="animation frame rate [1/s]")
 
 
-def _load(path: Path):
-    from modarm.assembly.robot import load_robot, robot_from_urdf
-
-    if str(path).startswith("example:") or not (path.suffix or path.exists()):
-        from modarm.assembly.targets import load_target  # example:ur5, a shipped name (paper_b)
-
-        return load_target(str(path))
-    if path.suffix.lower() in _URDF_SUFFIXES:
-        if not path.is_file():
-            raise _input_error(path)
-        return robot_from_urdf(path)
-    if path.suffix.lower() in _ASSEMBLY_SUFFIXES:
-        return load_robot(path)
-    raise _input_error(path)
-
-
-def _input_error(path: Path) -> ModarmError:
-    from modarm.errors import ViewerError
-
-    if not path.is_file():
-        return ViewerError("file not found", source=str(path))
-    valid = ", ".join(_ASSEMBLY_SUFFIXES + _URDF_SUFFIXES)
-    return ViewerError(f"unknown file type '{path.suffix}'; valid: {valid}", source=str(path))
-
-
 def _interrupt_on_sigterm() -> None:
     def handler(signum, frame):
         raise KeyboardInterrupt
@@ -90,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
     from modarm.viewer.server import MeshcatServer, connect
     from modarm.viewer.show import as_trajectory, build_scene
 
-    robot = _load(args.file)
+    robot = load_target(args.file)
     results = as_trajectory(args.results) if args.results is not None else None
     from modarm.viewer.scene import default_axis_length
 
