@@ -14,7 +14,8 @@ import pinocchio as pin
 import pytest
 from conftest import ASSEMBLY_IDS, shipped_robot
 
-from modarm.assembly.robot import build_robot, compose_urdf
+from modarm.assembly.compose import compose_urdf
+from modarm.assembly.robot import build_robot
 from modarm.modules.library import ModuleLibrary
 from modarm.sweep.generator import generate_assemblies
 from modarm.sweep.inventory import load_inventory

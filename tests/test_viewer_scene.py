@@ -16,9 +16,9 @@ import umsgpack
 from viewer_fixtures import paper_b, ur5  # noqa: F401 - fixtures
 
 from modarm.errors import DimensionError, ViewerError
+from modarm.util.colors import PALETTE
 from modarm.viewer.html import recording_visualizer
 from modarm.viewer.scene import (
-    PALETTE,
     SceneOptions,
     connector_frame_ids,
     draw_robot,

@@ -12,7 +12,7 @@ The record (what Timor's ``ModuleAssembly`` writes; also accepted nested under a
 
 Timor's conventions give the modarm mate with twist 0: mated connector frames
 differ by RotX(pi) and the base connector sits at basePose * RotX(pi), which is
-exactly :func:`modarm.assembly.robot.compose_urdf`'s mate. Instances are named as Timor
+exactly :func:`modarm.assembly.compose.compose_urdf`'s mate. Instances are named as Timor
 names them: the module ID, and ``ID-1``, ``ID-2``, ... for repeats. The
 instance order is a breadth-first walk from the base, each module entered
 through the connector that mates its parent (which must be on the module's

@@ -3,7 +3,7 @@
 A :class:`Draft` is an immutable assembly in progress (an empty world has no
 instances). What may mate is decided by the library's own rule,
 :func:`modarm.modules.library.check_mate` and :func:`modarm.modules.library.common_twists`; an
-attach is validated by composing the URDF with :func:`modarm.assembly.robot.compose_urdf`,
+attach is validated by composing the URDF with :func:`modarm.assembly.compose.compose_urdf`,
 so a refused mate raises exactly the named error ``modarm assemble`` prints.
 
 An assembly that composes but is not yet a complete robot (a joint that moves
@@ -22,10 +22,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from modarm.assembly.compose import compose_urdf
 from modarm.assembly.robot import (
     InstanceInfo,
     build_robot,
-    compose_urdf,
     instance_infos,
     load_models,
 )

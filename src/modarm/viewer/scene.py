@@ -29,21 +29,8 @@ import pinocchio as pin
 from pinocchio.visualize import MeshcatVisualizer
 
 from modarm.errors import DimensionError, ViewerError
+from modarm.util.colors import PALETTE, RGBA
 from modarm.viewer.server import ROOT
-
-RGBA = tuple[float, float, float, float]
-
-#: Qualitative palette used when the instances' own colours are missing or not distinct.
-PALETTE: tuple[RGBA, ...] = (
-    (0.894, 0.102, 0.110, 1.0),  # red
-    (0.216, 0.494, 0.722, 1.0),  # blue
-    (0.302, 0.686, 0.290, 1.0),  # green
-    (1.000, 0.498, 0.000, 1.0),  # orange
-    (0.596, 0.306, 0.639, 1.0),  # purple
-    (0.651, 0.337, 0.157, 1.0),  # brown
-    (0.969, 0.506, 0.749, 1.0),  # pink
-    (0.000, 0.700, 0.700, 1.0),  # teal
-)
 
 #: Colour of the reference ("ghost") robot; the alpha makes it translucent.
 GHOST_COLOR: RGBA = (0.55, 0.62, 0.95, 0.4)
@@ -217,7 +204,7 @@ def instance_colors(robot) -> dict[str, RGBA]:
 
     The instances' own colours (``robot.instances[i].color``) are kept when every
     one is set and their hues differ by at least 15 deg (or the colours are
-    otherwise pairwise distinct greys); otherwise the :data:`PALETTE` is used in
+    otherwise pairwise distinct greys); otherwise :data:`modarm.util.colors.PALETTE` is used in
     instance order.
     """
     instances = tuple(getattr(robot, "instances", ()) or ())

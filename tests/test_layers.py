@@ -1,0 +1,94 @@
+"""The packages of src/modarm follow the data path: every import between packages points down.
+
+module library -> assembly -> robot and plant -> decomposition | control -> simulation ->
+results -> plots and viewer; the sweep, the studio and the CLI on top. :data:`LAYERS` lists
+the packages from the bottom; a module may import its own package and any package of a
+LOWER layer, never one of its own layer or above. The one layer holding several packages
+that import each other is the simulation (``sim``, ``fast``, ``actuation``: the core's
+actuator/sensor hooks and the compiled plant are called from the loop, the batch and the
+actuator study run the loop); it is listed as such, not hidden.
+
+The module graph comes from :mod:`test_import_graph` (``ast``, lazy imports included).
+"""
+
+from __future__ import annotations
+
+from test_import_graph import _imports, _modules
+
+LAYERS: tuple[frozenset[str], ...] = tuple(
+    frozenset(s.split())
+    for s in (
+        "modarm errors",  # the package root (version) and the exception hierarchy
+        "util",  # geometry, safe XML, data paths, atomic writes, worker processes
+        "modules plant fuzzy results",  # module library; plant (eq. 1); fuzzy sets; result type
+        "assembly decomposition control viewer",  # robot; eq. 2-5; laws; drawing a robot/run
+        "importers",  # other ecosystems' module data -> a module library
+        "sim fast actuation",  # the simulation (one layer, see the module docstring)
+        "hinf sweep",  # studies built on runs: H-infinity check, the sweep
+        "studio",  # the browser front-end
+        "commands",  # the CLI sub-commands
+        "cli",  # the entry point
+    )
+)
+
+#: Layers whose packages may import each other (see the module docstring).
+TANGLED = frozenset({"sim", "fast", "actuation"})
+
+
+def _package(module: str) -> str:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else parts[0]
+
+
+def _rank() -> dict[str, int]:
+    return {p: i for i, layer in enumerate(LAYERS) for p in layer}
+
+
+def _edges() -> list[tuple[str, str]]:
+    modules = _modules()
+    return [
+        (name, target)
+        for name, path in sorted(modules.items())
+        for target in sorted(_imports(name, path, modules))
+    ]
+
+
+def upward(edges: list[tuple[str, str]]) -> list[str]:
+    """The module imports of ``edges`` between packages that do not point to a lower layer."""
+    rank = _rank()
+    bad = []
+    for name, target in edges:
+        a, b = _package(name), _package(target)
+        if a == b or rank[b] < rank[a] or (a in TANGLED and b in TANGLED):
+            continue
+        bad.append(f"{name} -> {target} (layer {rank[a]} {a} -> layer {rank[b]} {b})")
+    return bad
+
+
+def test_every_package_has_a_layer():
+    packages = {_package(m) for m in _modules()}
+    placed = set().union(*LAYERS)
+    assert packages == placed, (
+        f"not in LAYERS: {sorted(packages - placed)}; gone: {sorted(placed - packages)}"
+    )
+
+
+def test_imports_between_packages_point_down_the_data_path():
+    bad = upward(_edges())
+    assert not bad, "imports against the data path:\n" + "\n".join(bad)
+
+
+def test_an_upward_import_is_caught():
+    """Planted edges: up the path and within a layer fail; down and inside a package pass."""
+    planted = [
+        ("modarm.plant.plant", "modarm.sim.loop"),  # up
+        ("modarm.control.law", "modarm.decomposition.verify"),  # same layer
+        ("modarm.sim.loop", "modarm.plant.plant"),  # down: fine
+        ("modarm.sim.core", "modarm.actuation.hooks"),  # the simulation layer: fine
+        ("modarm.assembly.robot", "modarm.assembly.spec"),  # own package: fine
+    ]
+    bad = upward(planted)
+    assert [b.split(" (")[0] for b in bad] == [
+        "modarm.plant.plant -> modarm.sim.loop",
+        "modarm.control.law -> modarm.decomposition.verify",
+    ]
