@@ -26,7 +26,8 @@ from modarm.errors import (
     UnknownInstanceError,
     UnknownModuleError,
 )
-from modarm.modules.library import ModuleLibrary, parse_module
+from modarm.modules.library import ModuleLibrary
+from modarm.modules.parse import parse_module
 from modarm.util.paths import MODULES_DIR
 
 HEAD = """\

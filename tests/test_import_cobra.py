@@ -16,7 +16,8 @@ from modarm.errors import ImportFormatError, ImportOutputError
 from modarm.importers.cobra import read_cobra_set, repair_triangle
 from modarm.importers.cobra_assembly import instance_names, read_cobra_assembly
 from modarm.importers.output import write_import
-from modarm.modules.library import Gender, ModuleLibrary
+from modarm.modules.connector import Gender
+from modarm.modules.library import ModuleLibrary
 from modarm.util.paths import ASSEMBLIES_DIR, MODULES_DIR
 
 TIMOR = Path(__file__).resolve().parents[3] / "shared" / "external" / "timor"

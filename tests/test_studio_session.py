@@ -12,7 +12,8 @@ from modarm.assembly.robot import load_robot
 from modarm.assembly.spec import InstanceSpec, dump_assembly
 from modarm.cli import main
 from modarm.errors import ConnectorMismatchError, ModarmError
-from modarm.modules.library import ModuleLibrary, check_mate, common_twists
+from modarm.modules.connector import check_mate, common_twists
+from modarm.modules.library import ModuleLibrary
 from modarm.studio.draft import BASE_KEY, Draft, attach, mate_options
 from modarm.studio.library_sets import discover_sets
 from modarm.studio.security import RequestRefused, resolve_inside

@@ -9,7 +9,8 @@ import pytest
 from modarm.assembly.robot import build_robot
 from modarm.assembly.spec import parse_assembly
 from modarm.errors import SweepConfigError, UnknownModuleError
-from modarm.modules.library import ModuleLibrary, check_mate
+from modarm.modules.connector import check_mate
+from modarm.modules.library import ModuleLibrary
 from modarm.sweep.generator import enumerate_assemblies, generate_assemblies, reachable_dofs
 from modarm.sweep.inventory import Inventory, load_inventory
 from modarm.util.paths import REPO_ROOT

@@ -14,7 +14,7 @@ fixed joints ``<instance>_mount``, connectors become Pinocchio frames
 ``<instance>_<connector>_connector``.
 
 Data path, each step once: the library holds every module parsed
-(:attr:`~modarm.modules.library.ModuleDef.element`); :func:`compose_urdf` copies the
+(:attr:`~modarm.modules.module.ModuleDef.element`); :func:`compose_urdf` copies the
 instances' links and joints into one tree and writes its text once
 (:attr:`modarm.assembly.robot.Robot.urdf`, for export, the viewer and MuJoCo); Pinocchio
 reads the model and the visual and collision geometry from that one text (continuous
@@ -43,7 +43,9 @@ from modarm.errors import (
     TwistNotAllowedError,
     UnknownInstanceError,
 )
-from modarm.modules.library import ACTUATED_TYPES, Connector, ModuleDef, ModuleLibrary, check_mate
+from modarm.modules.connector import Connector, check_mate
+from modarm.modules.library import ModuleLibrary
+from modarm.modules.module import ACTUATED_TYPES, ModuleDef
 from modarm.plant.urdf_joints import PlantUrdf, as_revolute
 from modarm.util.colors import PALETTE
 from modarm.util.geometry import fmt, inverse, matrix_to_rpy, rot_x, rot_z, transform

@@ -24,7 +24,8 @@ from modarm.errors import (
     ModuleFormatError,
     ModuleLibraryError,
 )
-from modarm.modules.library import ModuleDef, ModuleLibrary
+from modarm.modules.library import ModuleLibrary
+from modarm.modules.module import ModuleDef
 from modarm.plant.plant import Plant
 from modarm.plant.urdf_joints import PlantUrdf, build_model, read_urdf
 from modarm.util.colors import PALETTE

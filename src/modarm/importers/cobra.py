@@ -8,7 +8,7 @@ assembly record give the same robot in both tools:
   about the COM in body axes [kg.m^2];
 - a connector ``pose`` is the connector frame in its body frame, z out of the
   mating face; two connectors mate iff type and size are equal and the genders
-  are m/f or h/h (``h`` is :attr:`~modarm.modules.library.Gender.NEUTRAL`);
+  are m/f or h/h (``h`` is :attr:`~modarm.modules.connector.Gender.NEUTRAL`);
 - a joint moves about +z of its joint frame: parent body -> joint is
   ``poseParent``, joint -> child body is ``poseChild``, so
   T_parent_child(q) = poseParent Rz(q) poseChild (prismatic: Tz(q)); q = 0 is the
@@ -53,7 +53,8 @@ from modarm.importers.module_writer import (
     ModuleSpec,
     size_text,
 )
-from modarm.modules.library import Gender, ModuleKind, Role
+from modarm.modules.connector import Gender, Role
+from modarm.modules.module import ModuleKind
 
 #: CoBRA gender letters.
 GENDERS = {"m": Gender.MALE, "f": Gender.FEMALE, "h": Gender.NEUTRAL}

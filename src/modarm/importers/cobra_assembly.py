@@ -29,7 +29,7 @@ import numpy as np
 from modarm.assembly.spec import AssemblySpec, InstanceSpec, Pose
 from modarm.importers.cobra import BASE_TYPE, CobraConnector, CobraSet
 from modarm.importers.cobra_json import Reader, load_json
-from modarm.modules.library import Role, mate_problems
+from modarm.modules.connector import Role, mate_problems
 from modarm.util.geometry import matrix_to_rpy
 
 #: Timor's gravity (Pinocchio's default) [m/s^2].

@@ -2,7 +2,7 @@
 
 An importer turns its source format into :class:`ModuleSpec` objects and calls
 :func:`module_urdf`; the text is a module file of the format that
-:func:`modarm.modules.library.parse_module` reads (see :mod:`modarm.modules.library`). Poses are
+:func:`modarm.modules.parse.parse_module` reads (see :mod:`modarm.modules.parse`). Poses are
 4x4 homogeneous transforms [m] in the frame of the link that carries the item.
 
 Joints move about ``axis`` of their joint frame; ``JointSpec.origin`` is the
@@ -26,7 +26,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from lxml import etree
 
-from modarm.modules.library import Gender, ModuleKind, Role
+from modarm.modules.connector import Gender, Role
+from modarm.modules.module import ModuleKind
 from modarm.plant.plant import UNLIMITED
 from modarm.util.geometry import fmt, matrix_to_rpy
 
@@ -126,14 +127,14 @@ class JointSpec:
 
 @dataclass(frozen=True)
 class ConnectorSpec:
-    """A mating interface (see :class:`modarm.modules.library.Connector`).
+    """A mating interface (see :class:`modarm.modules.connector.Connector`).
 
     Attributes:
         name: connector name, kept verbatim from the source format.
         link: link carrying the connector.
         type, size: interface family and size text (empty: no size).
-        gender, role: see :class:`~modarm.modules.library.Gender`,
-            :class:`~modarm.modules.library.Role`.
+        gender, role: see :class:`~modarm.modules.connector.Gender`,
+            :class:`~modarm.modules.connector.Role`.
         pose: connector frame in the link frame, z out of the mating face, (4, 4).
         twists_deg: allowed mounting angles about z [deg].
     """
@@ -234,7 +235,7 @@ def _joint(robot: etree._Element, joint: JointSpec) -> None:
 def module_urdf(spec: ModuleSpec) -> str:
     """The module file text of ``spec``.
 
-    Read back by :func:`modarm.modules.library.parse_module`.
+    Read back by :func:`modarm.modules.parse.parse_module`.
     """
     robot = etree.Element("robot", name=spec.name)
     if spec.comment:

@@ -2,7 +2,7 @@
 
 A :class:`Draft` is an immutable assembly in progress (an empty world has no
 instances). What may mate is decided by the library's own rule,
-:func:`modarm.modules.library.check_mate` and :func:`modarm.modules.library.common_twists`; an
+:func:`modarm.modules.connector.check_mate` and :func:`modarm.modules.connector.common_twists`; an
 attach is validated by composing the URDF with :func:`modarm.assembly.compose.compose_urdf`,
 so a refused mate raises exactly the named error ``modarm assemble`` prints.
 
@@ -38,7 +38,9 @@ from modarm.errors import (
     NoActuatedJointError,
     TwistNotAllowedError,
 )
-from modarm.modules.library import ModuleKind, ModuleLibrary, check_mate, common_twists
+from modarm.modules.connector import check_mate, common_twists
+from modarm.modules.library import ModuleLibrary
+from modarm.modules.module import ModuleKind
 
 #: Key of the base's mounting point (the only free connector of an empty world).
 BASE_KEY = "base"

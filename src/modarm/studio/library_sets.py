@@ -15,7 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from modarm.errors import ModarmError
-from modarm.modules.library import ModuleDef, ModuleLibrary
+from modarm.modules.library import ModuleLibrary
+from modarm.modules.module import ModuleDef
 from modarm.util import paths
 
 SHIPPED = "shipped"

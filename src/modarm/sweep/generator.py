@@ -3,7 +3,7 @@
 A serial assembly is a chain: the first instance sits on the base through one of
 its input connectors, every later instance mates one of its input connectors to
 a free output connector of the instance before it. Each mate is accepted only
-if the library's interface check :func:`modarm.modules.library.check_mate` passes
+if the library's interface check :func:`modarm.modules.connector.check_mate` passes
 (type, size, gender, twist), with the twist drawn from the twists both
 connectors and the inventory allow. Every finished chain is then built with
 :func:`modarm.assembly.robot.build_robot` (the full assembly checks, and the Pinocchio
@@ -82,7 +82,7 @@ class _Chains:
     """Move tables of an inventory over a library (all interface checks done once)."""
 
     def __init__(self, inventory: Inventory, library: Any) -> None:
-        from modarm.modules.library import check_mate
+        from modarm.modules.connector import check_mate
 
         inventory.check_against(library)
         self.inv = inventory

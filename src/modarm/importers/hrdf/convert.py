@@ -28,7 +28,7 @@ from modarm.importers.hrdf.kit import Actuator, Bracket, Element, Kit, Link, rea
 from modarm.importers.hrdf.parts import build_module
 from modarm.importers.module_writer import ModuleSpec, module_urdf
 from modarm.importers.output import ImportResult, write_import
-from modarm.modules.library import parse_module
+from modarm.modules.parse import parse_module
 
 GRAVITY = (0.0, 0.0, -9.81)
 """World gravity of an imported kit [m/s^2]."""

@@ -59,7 +59,8 @@ from modarm.importers.module_writer import (
     LinkSpec,
     ModuleSpec,
 )
-from modarm.modules.library import Gender, ModuleKind, Role
+from modarm.modules.connector import Gender, Role
+from modarm.modules.module import ModuleKind
 from modarm.util.geometry import rpy_to_matrix, transform
 
 INPUT_POSE = transform(rpy=(math.pi, 0.0, 0.0))
