@@ -1,7 +1,8 @@
 """The Dask sweep engine on a real LocalCluster (2 worker processes) with real runs.
 
-The work function is :func:`modarm.sweep.work.pd_work`: a closed-loop PD
-simulation on the Pinocchio forward dynamics of each generated assembly.
+The work function is :func:`modarm.sweep.work.reference_work`: the sweep's closed-loop PD run
+(the fair gains, RK4 at 1e-4 s) on the plain-Python path of the simulation core, so a fresh
+worker process needs no numba compile.
 """
 
 from __future__ import annotations
@@ -25,11 +26,11 @@ from modarm.sweep.generator import generate_assemblies
 from modarm.sweep.inventory import load_inventory
 from modarm.sweep.runs import ControllerKind, RunParams, RunStatus, RunTask
 from modarm.sweep.store import ResultStore
-from modarm.sweep.work import pd_work
+from modarm.sweep.work import reference_work
 
-# ~8000 steps: slow enough (a few 0.1 s per run) for a kill to land mid-run
-SLOW = RunParams(controller=ControllerKind.PD, duration=8.0, dt=1e-3, settle_time=2.0)
-QUICK = RunParams(controller=ControllerKind.PD, duration=0.5, dt=1e-3, settle_time=0.2)
+# 6,000 steps: slow enough (about 0.3 s per run) for a kill to land mid-run
+SLOW = RunParams(controller=ControllerKind.PD, duration=0.6, dt=1e-4, settle_time=0.3)
+QUICK = RunParams(controller=ControllerKind.PD, duration=0.3, dt=1e-4, settle_time=0.1)
 
 
 @pytest.fixture(scope="module")
@@ -94,7 +95,7 @@ def test_worker_killed_mid_sweep_records_every_run_exactly_once(tmp_path, assemb
                 killed["rows_before"] = store.count()
 
         assert len(client.scheduler_info()["workers"]) == 2
-        outcome = run_sweep(tasks, pd_work, store, client, on_record=kill_one_worker)
+        outcome = run_sweep(tasks, reference_work, store, client, on_record=kill_one_worker)
         assert killed, "the worker kill never happened"
         assert killed["keys"], "the killed worker was not running a run"
         assert killed["rows_before"] == 4
@@ -111,7 +112,7 @@ def test_worker_killed_mid_sweep_records_every_run_exactly_once(tmp_path, assemb
         for key in inflight:
             assert not by_key[key].worker.endswith(f":{killed['pid']}")
 
-        again = run_sweep(tasks, pd_work, store, client)
+        again = run_sweep(tasks, reference_work, store, client)
         assert (again.total, again.skipped, again.recorded) == (20, 20, 0)
         assert store.count() == 20
 
@@ -151,7 +152,7 @@ def test_failing_runs_are_recorded_and_do_not_stop_the_sweep(tmp_path, assemblie
     ]
     assert all("nope" in t.spec_yaml for t in bad)
     with ResultStore(tmp_path / "s.sqlite") as store:
-        out = run_sweep(good + bad, pd_work, store, client)
+        out = run_sweep(good + bad, reference_work, store, client)
         assert (out.recorded, out.done, out.failed) == (8, 6, 2)
         rows = {r.key: r for r in store.rows()}
         for t in bad:
@@ -163,17 +164,17 @@ def test_failing_runs_are_recorded_and_do_not_stop_the_sweep(tmp_path, assemblie
             assert rows[t.key].status is RunStatus.DONE and rows[t.key].error is None
             assert 0.0 <= rows[t.key].rms_error <= rows[t.key].max_error
         # a re-run skips both done and failed runs; retry_failed resubmits only the failed ones
-        assert run_sweep(good + bad, pd_work, store, client).skipped == 8
-        retry = run_sweep(good + bad, pd_work, store, client, retry_failed=True)
+        assert run_sweep(good + bad, reference_work, store, client).skipped == 8
+        retry = run_sweep(good + bad, reference_work, store, client, retry_failed=True)
         assert (retry.skipped, retry.recorded, retry.failed) == (6, 2, 2)
         assert store.count() == 8
 
 
-def crash_or_pd(task):
-    """Kill the worker process outright for runs named '*_crash', else the PD run."""
+def crash_or_run(task):
+    """Kill the worker process outright for runs named '*_crash', else the run."""
     if task.assembly.endswith("_crash"):
         os._exit(3)
-    return pd_work(task)
+    return reference_work(task)
 
 
 def test_a_run_that_kills_its_worker_every_time_is_recorded_as_killed(tmp_path, assemblies):
@@ -192,22 +193,22 @@ def test_a_run_that_kills_its_worker_every_time_is_recorded_as_killed(tmp_path, 
         ResultStore(tmp_path / "k.sqlite") as store,
     ):
         # alone, so no other run shares a dying worker (Dask counts those as suspicious too)
-        out = run_sweep([crash], crash_or_pd, store, client)
+        out = run_sweep([crash], crash_or_run, store, client)
         assert (out.recorded, out.done, out.failed) == (1, 0, 1)
         row = {r.key: r for r in store.rows()}[crash.key]
         assert row.status is RunStatus.FAILED and row.error.startswith("KilledWorker")
         # the cluster has replaced the dead workers and the sweep goes on
-        out = run_sweep([*good, crash], crash_or_pd, store, client)
+        out = run_sweep([*good, crash], crash_or_run, store, client)
         assert (out.skipped, out.recorded, out.done) == (1, 3, 3)
 
 
 def test_execute_run_turns_an_exception_into_a_failed_result(assemblies):
     task = _tasks(assemblies[:1], QUICK)[0]
     broken = RunTask(task.assembly, task.dof, "chain: [", QUICK)
-    res = execute_run(pd_work, broken)
+    res = execute_run(reference_work, broken)
     assert res.status is RunStatus.FAILED and res.metrics is None
     assert res.error.startswith("AssemblyFormatError")
-    ok = execute_run(pd_work, task)
+    ok = execute_run(reference_work, task)
     assert ok.status is RunStatus.DONE and ok.error is None and ok.wall_time > 0
     assert ok.worker.endswith(f":{os.getpid()}")
 
@@ -261,7 +262,7 @@ def test_existing_scheduler_address_is_used(tmp_path, assemblies, client):
     address = client.scheduler.address
     tasks = _tasks(assemblies[:3], QUICK)
     with connect(address, timeout=5.0) as remote, ResultStore(tmp_path / "r.sqlite") as store:
-        out = run_sweep(tasks, pd_work, store, remote)
+        out = run_sweep(tasks, reference_work, store, remote)
     assert out.done == 3
     con = sqlite3.connect(tmp_path / "r.sqlite")
     assert con.execute("select count(*) from runs where status='done'").fetchone()[0] == 3

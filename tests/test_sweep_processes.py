@@ -25,7 +25,7 @@ from modarm.sweep.generator import generate_assemblies
 from modarm.sweep.inventory import load_inventory
 from modarm.sweep.runs import RunStatus, RunTask
 from modarm.sweep.store import ResultStore
-from modarm.sweep.work import pd_work
+from modarm.sweep.work import reference_work
 from modarm.util.paths import INVENTORIES_DIR, MODULES_DIR
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
@@ -113,13 +113,13 @@ def test_sweep_on_separate_processes_survives_a_worker_kill(tmp_path, cluster):
 
         # without the bundle a worker has no library: the run fails, naming the folder
         with ResultStore(tmp_path / "probe.sqlite") as probe_store:
-            assert run_sweep(plain[:1], pd_work, probe_store, client).failed == 1
+            assert run_sweep(plain[:1], reference_work, probe_store, client).failed == 1
 
         def kill_one_worker(task, result, recorded):
             if recorded == 3 and not killed:
                 killed.update(_kill_a_busy_worker(client, tmp_path / "killed.json"))
 
-        outcome = run_sweep(tasks, pd_work, store, client, on_record=kill_one_worker)
+        outcome = run_sweep(tasks, reference_work, store, client, on_record=kill_one_worker)
         assert killed and killed["keys"], "no worker was killed mid-run"
         assert (outcome.total, outcome.recorded, outcome.done, outcome.failed) == (12, 12, 12, 0)
         rows = store.rows()
@@ -130,7 +130,7 @@ def test_sweep_on_separate_processes_survives_a_worker_kill(tmp_path, cluster):
             if r.key in inflight:
                 assert not r.worker.endswith(f":{killed['pid']}")
         assert sum(p.poll() is not None for p in procs[1:]) == 1  # exactly one worker died
-        again = run_sweep(tasks, pd_work, store, client)
+        again = run_sweep(tasks, reference_work, store, client)
         assert (again.skipped, again.recorded) == (12, 0) and store.count() == 12
     with ResultStore(tmp_path / "probe.sqlite") as probe_store:
         (row,) = probe_store.rows()

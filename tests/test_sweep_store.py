@@ -62,6 +62,63 @@ def test_run_key_is_the_sha256_of_spec_and_canonical_params():
     assert run_key(SPEC + " ", p) != expected
 
 
+# The canonical parameter JSON as the sweep wrote it before the two ControllerKind enums were
+# merged (the sweep's own enum had the values "paper", "pd", "computed_torque"), transcribed.
+OLD_JSON = {
+    ControllerKind.FUZZY: '{"amplitude":0.3,"controller":"paper","diverge_threshold":3.0,'
+    '"dt":0.0001,"duration":10.0,"margin":0.1,"settle_time":3.0}',
+    ControllerKind.PD: '{"amplitude":0.3,"controller":"pd","diverge_threshold":3.0,'
+    '"dt":0.0001,"duration":10.0,"margin":0.1,"settle_time":3.0}',
+    ControllerKind.CT: '{"amplitude":0.3,"controller":"computed_torque","diverge_threshold":3.0,'
+    '"dt":0.0001,"duration":10.0,"margin":0.1,"settle_time":3.0}',
+}
+
+
+@pytest.mark.parametrize("kind", list(ControllerKind), ids=lambda k: k.name)
+def test_run_keys_and_stored_names_are_those_of_databases_written_before(kind, tmp_path):
+    p = RunParams(controller=kind)
+    assert p.to_json() == OLD_JSON[kind]
+    assert RunParams.from_json(OLD_JSON[kind]) == p
+    old_key = hashlib.sha256(SPEC.encode() + b"\0" + OLD_JSON[kind].encode()).hexdigest()
+    task = RunTask("a", 2, SPEC, p)
+    assert task.key == old_key
+    # a database with a row written in the old format (raw SQL, the old stored name) opens,
+    # finds the run as done (a resumed sweep skips it) and reports it under its old name
+    db = tmp_path / "old.sqlite"
+    with ResultStore(db):
+        pass
+    con = sqlite3.connect(db)
+    stored = json.loads(OLD_JSON[kind])["controller"]
+    con.execute(
+        "INSERT INTO runs (key, assembly, dof, controller, spec_yaml, params_json, status, "
+        "max_error, rms_error, peak_torque, diverged, wall_time, started_at, finished_at, "
+        "recorded_at) VALUES (?, 'a', 2, ?, ?, ?, 'done', 0.01, 0.005, 5.0, 0, 1.0, 't', 't', 't')",
+        (old_key, stored, SPEC, OLD_JSON[kind]),
+    )
+    con.commit()
+    con.close()
+    with ResultStore(db) as store:
+        assert store.statuses([task.key]) == {task.key: RunStatus.DONE}
+        assert not store.record(task, _done(task))  # done: never written again
+        (row,) = store.rows()
+        assert row.controller == stored
+
+
+def test_an_unknown_stored_controller_name_is_a_named_error():
+    bad = OLD_JSON[ControllerKind.PD].replace('"pd"', '"fuzzy"')
+    with pytest.raises(SweepConfigError, match="'fuzzy'.*valid: paper, pd, computed_torque"):
+        RunParams.from_json(bad)
+
+
+def test_the_sweep_spellings_are_aliases_of_the_one_enum():
+    from modarm.control import ControllerKind as Kind
+    from modarm.sim.experiments import ControllerKind as ExperimentKind
+
+    assert Kind is ControllerKind is ExperimentKind
+    assert Kind.PAPER is Kind.FUZZY and Kind.COMPUTED_TORQUE is Kind.CT
+    assert [k.value for k in Kind] == ["fuzzy", "pd", "ct"]
+
+
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [

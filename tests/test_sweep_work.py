@@ -2,22 +2,18 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
 from modarm.control import ControllerParams, DecentralizedController, GainSet, baseline_gains
-from modarm.errors import SweepConfigError
 from modarm.modules.library import ModuleLibrary
 from modarm.sweep.generator import generate_assemblies
 from modarm.sweep.inventory import Inventory
 from modarm.sweep.runs import ControllerKind, RunParams, RunTask
 from modarm.sweep.work import (
     control_work,
-    error_metrics,
     make_controller,
-    pd_work,
+    reference_work,
     task_reference,
     task_robot,
 )
@@ -36,24 +32,11 @@ def two_dof():
     return generate_assemblies(inv, 1, seed=3, library=lib)[0]
 
 
-def test_error_metrics_of_a_sine_match_the_closed_form():
-    t = np.arange(0, 4001) * 1e-3  # [0, 4] s
-    e = np.stack([0.1 * np.sin(2 * np.pi * t), 0.2 * np.cos(2 * np.pi * t)], axis=1)
-    m = error_metrics(t, e, 3.0 * e, RunParams(duration=4.0, settle_time=1.0), diverged=False)
-    assert m.max_error == pytest.approx(0.2)
-    # RMS over 3 whole periods (+1 sample) of both joints: sqrt((0.1^2 + 0.2^2) / 4)
-    assert m.rms_error == pytest.approx(math.sqrt((0.01 + 0.04) / 4), rel=1e-3)
-    assert m.peak_torque == pytest.approx(0.6)
-    assert (m.steps, m.sim_time, m.diverged) == (4001, 4.0, False)
-
-
 def test_computed_torque_run_matches_the_linear_error_dynamics(two_dof):
     # CT cancels M, C, G and friction exactly: e'' + Kd e' + Kp e = 0 with e(0) = 0 and
     # e'(0) = -yd_r(0) (the run starts on the reference at rest), so
     # e(t) = e'(0) (exp(s1 t) - exp(s2 t)) / (s1 - s2), s1,2 the roots of s^2 + Kd s + Kp.
-    params = RunParams(
-        controller=ControllerKind.COMPUTED_TORQUE, duration=1.0, dt=1e-4, settle_time=0.5
-    )
+    params = RunParams(controller=ControllerKind.CT, duration=1.0, dt=1e-4, settle_time=0.5)
     task = RunTask(two_dof.name, two_dof.dof, two_dof.spec_yaml, params)
     m = control_work(task)
     kp, kd = baseline_gains(GainSet.FAIR)
@@ -69,7 +52,7 @@ def test_computed_torque_run_matches_the_linear_error_dynamics(two_dof):
 
 def test_the_paper_controller_is_the_same_on_every_assembly(two_dof):
     plant = task_robot(RunTask(two_dof.name, 2, two_dof.spec_yaml, RunParams())).plant
-    ctrl = make_controller(ControllerKind.PAPER, task_reference(plant, RunParams()), plant)
+    ctrl = make_controller(ControllerKind.FUZZY, task_reference(plant, RunParams()), plant)
     assert isinstance(ctrl, DecentralizedController)
     assert ctrl.params == ControllerParams()  # the paper's parameters, no per-assembly tuning
     assert ctrl.params.k == (4.0, 10.0) and ctrl.params.rho == 0.05
@@ -78,7 +61,7 @@ def test_the_paper_controller_is_the_same_on_every_assembly(two_dof):
 def test_paper_controller_run_is_the_same_on_both_backends(two_dof):
     from modarm.sim import Backend
 
-    params = RunParams(controller=ControllerKind.PAPER, duration=0.3, settle_time=0.1)
+    params = RunParams(controller=ControllerKind.FUZZY, duration=0.3, settle_time=0.1)
     task = RunTask(two_dof.name, 2, two_dof.spec_yaml, params)
     fast = control_work(task)  # the sweep's default for the paper controller
     ref = control_work(task, backend=Backend.REFERENCE)
@@ -97,21 +80,9 @@ def test_a_run_that_leaves_the_error_bound_is_diverged_not_failed(two_dof):
     )
     m = control_work(RunTask(two_dof.name, 2, two_dof.spec_yaml, params))
     assert m.diverged and m.sim_time < 1.0
-    mine = pd_work(
-        RunTask(
-            two_dof.name,
-            2,
-            two_dof.spec_yaml,
-            RunParams(
-                controller=ControllerKind.PD,
-                duration=1.0,
-                dt=1e-3,
-                settle_time=0.0,
-                diverge_threshold=1e-4,
-            ),
-        )
-    )
-    assert mine.diverged and mine.sim_time < 1.0
+    # the plain path of the same core stops at the same step, for the same reason
+    plain = reference_work(RunTask(two_dof.name, 2, two_dof.spec_yaml, params))
+    assert plain.diverged and plain.sim_time == m.sim_time and plain.steps == m.steps
 
 
 def test_auto_step_is_the_planners_choice_and_the_run_tracks(two_dof):
@@ -120,7 +91,7 @@ def test_auto_step_is_the_planners_choice_and_the_run_tracks(two_dof):
     from modarm.sim.config import DEFAULT_STEP
     from modarm.sim.step_plan import plan_run
 
-    params = RunParams(controller=ControllerKind.PAPER, duration=0.3, dt=None, settle_time=0.1)
+    params = RunParams(controller=ControllerKind.FUZZY, duration=0.3, dt=None, settle_time=0.1)
     task = RunTask(two_dof.name, 2, two_dof.spec_yaml, params)
     m = control_work(task)
     plant = task_robot(task).plant
@@ -150,5 +121,3 @@ def test_numeric_dt_keeps_its_key_and_runs_rk4(two_dof):
     q = RunParams(controller=ControllerKind.PD, duration=0.2, dt=1e-3, settle_time=0.1)
     m = control_work(RunTask(two_dof.name, 2, two_dof.spec_yaml, q))
     assert (m.step, m.integrator) == (1e-3, "rk4")
-    with pytest.raises(SweepConfigError, match="numeric dt"):
-        pd_work(RunTask(two_dof.name, 2, two_dof.spec_yaml, auto))

@@ -106,9 +106,9 @@ def _tasks(args: argparse.Namespace) -> list:
     if args.enumerate == (args.count is not None):
         raise SweepConfigError("give exactly one of --count N and --enumerate")
     settle = args.settle if args.settle is not None else 0.5 * args.duration
-    kinds = [ControllerKind.PAPER]
+    kinds = [ControllerKind.FUZZY]
     if args.baselines:
-        kinds += [ControllerKind.PD, ControllerKind.COMPUTED_TORQUE]
+        kinds += [ControllerKind.PD, ControllerKind.CT]
     params = [
         RunParams(controller=k, duration=args.duration, dt=args.dt, settle_time=settle)
         for k in kinds

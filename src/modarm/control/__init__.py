@@ -18,12 +18,14 @@ from modarm.control.joint import (
     JointReference,
     sgn,
 )
+from modarm.control.kind import ControllerKind
 from modarm.control.params import ControllerParams, FuzzyConfig, RobustModification
 from modarm.control.riccati import riccati_residual, solve_riccati_like
 
 __all__ = [
     "ComputedTorqueController",
     "Controller",
+    "ControllerKind",
     "ControllerParams",
     "DecentralizedController",
     "FuzzyConfig",

@@ -11,7 +11,6 @@
 
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,6 +18,7 @@ import numpy as np
 from modarm.control import (
     ComputedTorqueController,
     Controller,
+    ControllerKind,
     ControllerParams,
     DecentralizedController,
     GainSet,
@@ -40,14 +40,6 @@ from modarm.util.paths import ASSEMBLIES_DIR
 
 PAPER_Q0 = (2.0, 2.0)
 """q(0) of section IV [rad]."""
-
-
-class ControllerKind(enum.Enum):
-    """Controller families."""
-
-    FUZZY = "fuzzy"
-    PD = "pd"
-    CT = "ct"
 
 
 @dataclass(frozen=True)
@@ -109,13 +101,25 @@ def build_controller(
     choice: ControllerChoice, case: Case, params: ControllerParams | None = None
 ) -> Controller:
     """The controller ``choice`` for ``case`` (no per-assembly tuning: same params)."""
+    return make_controller(choice, case.reference, case.robot.plant, params)
+
+
+def make_controller(
+    choice: ControllerChoice,
+    reference: Trajectory,
+    plant,
+    params: ControllerParams | None = None,
+) -> Controller:
+    """The controller ``choice`` tracking ``reference`` on ``plant`` (computed torque uses
+    its model); ``params`` default to the paper's, the baselines' gains are
+    :func:`~modarm.control.baseline_gains` of ``choice.gains`` (the paper's when None)."""
     prm = params if params is not None else ControllerParams()
     if choice.kind is ControllerKind.FUZZY:
-        return DecentralizedController(case.reference, prm)
+        return DecentralizedController(reference, prm)
     kp, kd = baseline_gains(choice.gains or GainSet.PAPER, prm)
     if choice.kind is ControllerKind.PD:
-        return PDController(case.reference, kp, kd, label=choice.label)
-    return ComputedTorqueController(case.reference, case.robot.plant, kp, kd, label=choice.label)
+        return PDController(reference, kp, kd, label=choice.label)
+    return ComputedTorqueController(reference, plant, kp, kd, label=choice.label)
 
 
 def run_case(

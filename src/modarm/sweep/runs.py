@@ -16,16 +16,35 @@ from dataclasses import asdict, dataclass, field
 from datetime import datetime, timezone
 from typing import Any
 
+from modarm.control.kind import ControllerKind
 from modarm.errors import SweepConfigError
 from modarm.sweep.bundle import LibraryBundle
 
+SWEEP_NAMES: dict[ControllerKind, str] = {
+    ControllerKind.FUZZY: "paper",
+    ControllerKind.PD: "pd",
+    ControllerKind.CT: "computed_torque",
+}
+"""The name a sweep stores for each controller: in the run parameters' canonical JSON (so in
+the run key), in the store's ``controller`` column and in the report. These are the values
+of the sweep's former own enum; keeping them keeps the key of every run, so a database
+written before the one :class:`~modarm.control.ControllerKind` opens and resumes."""
 
-class ControllerKind(enum.Enum):
-    """Which closed-loop controller a run uses."""
 
-    PAPER = "paper"  # decentralized adaptive fuzzy controller, eq. (14), (26)-(30)
-    PD = "pd"  # independent-joint PD baseline
-    COMPUTED_TORQUE = "computed_torque"  # model-based baseline (exact M, C, G)
+def controller_name(kind: ControllerKind) -> str:
+    """The stored name of ``kind`` (:data:`SWEEP_NAMES`)."""
+    return SWEEP_NAMES[kind]
+
+
+def controller_from_name(name: str) -> ControllerKind:
+    """The kind stored as ``name``; SweepConfigError listing the stored names otherwise."""
+    for kind, stored in SWEEP_NAMES.items():
+        if stored == name:
+            return kind
+    raise SweepConfigError(
+        f"unknown controller '{name}' in the run parameters; valid: "
+        + ", ".join(SWEEP_NAMES.values())
+    )
 
 
 class RunStatus(enum.Enum):
@@ -52,7 +71,7 @@ class RunParams:
         diverge_threshold: a run whose error exceeds this is "diverged" [rad].
     """
 
-    controller: ControllerKind = ControllerKind.PAPER
+    controller: ControllerKind = ControllerKind.FUZZY
     duration: float = 10.0
     dt: float | None = 1e-4
     settle_time: float = 3.0
@@ -64,7 +83,7 @@ class RunParams:
         if not isinstance(self.controller, ControllerKind):
             raise SweepConfigError(
                 f"controller must be a ControllerKind, got {self.controller!r}; valid: "
-                + ", ".join(k.value for k in ControllerKind)
+                + ", ".join(f"ControllerKind.{k.name}" for k in ControllerKind)
             )
         for name in ("duration", "dt", "amplitude", "diverge_threshold"):
             value = getattr(self, name)
@@ -86,15 +105,16 @@ class RunParams:
             raise SweepConfigError(f"margin must be in [0, 0.5), got {self.margin}")
 
     def to_json(self) -> str:
-        """Canonical JSON (sorted keys, enum as its value): part of the run key."""
+        """Canonical JSON (sorted keys, the controller as its stored name
+        :data:`SWEEP_NAMES`): part of the run key."""
         data = asdict(self)
-        data["controller"] = self.controller.value
+        data["controller"] = controller_name(self.controller)
         return json.dumps(data, sort_keys=True, separators=(",", ":"))
 
     @classmethod
     def from_json(cls, text: str) -> RunParams:
         data = json.loads(text)
-        data["controller"] = ControllerKind(data["controller"])
+        data["controller"] = controller_from_name(data["controller"])
         return cls(**data)
 
 

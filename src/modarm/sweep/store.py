@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from modarm.errors import SweepConfigError
-from modarm.sweep.runs import RunResult, RunStatus, RunTask, utc_now
+from modarm.sweep.runs import RunResult, RunStatus, RunTask, controller_name, utc_now
 
 SCHEMA_VERSION = "1"
 
@@ -154,7 +154,7 @@ class ResultStore:
             task.key,
             task.assembly,
             task.dof,
-            task.params.controller.value,
+            controller_name(task.params.controller),
             task.spec_yaml,
             task.params.to_json(),
             result.status.value,

@@ -10,15 +10,14 @@ on the reference, q(0) = y_r(0), with qd(0) = 0.
   simulator, :func:`modarm.sim.simulate`: RK4 at ``dt``, or with ``dt`` = None the step
   and integrator (RK4 or the stiff ROS2) of :func:`modarm.sim.step_plan.plan_run`, chosen
   per run from the closed loop's stability estimate (issue 16); both are recorded in the
-  metrics (``step``, ``integrator``). ``PAPER`` is the
+  metrics (``step``, ``integrator``). ``FUZZY`` (stored as "paper") is the
   unmodified decentralized adaptive fuzzy controller (eq. 14, 26-29) with the
   paper's parameters (:class:`modarm.control.ControllerParams` defaults), the
-  same on every assembly; ``PD`` and ``COMPUTED_TORQUE`` are the baselines with
+  same on every assembly; ``PD`` and ``CT`` are the baselines with
   the "fair" gains (the fuzzy law's linear part, :attr:`GainSet.FAIR`). All three
   run on the compiled loop (``Backend.FAST``), metrics computed at every step.
-- :func:`pd_work`: a self-contained independent-joint PD loop (semi-implicit
-  Euler on the Pinocchio forward dynamics of eq. (1) plus joint friction):
-  cheap, real and independent of :mod:`modarm.control`; the engine tests use it.
+- :func:`reference_work`: the same run on the plain-Python path of the core (no compile
+  in a fresh worker process); the engine tests use it with the PD controller.
 
 Metrics are taken on t >= ``settle_time``: max and RMS over joints and time of
 |q - y_r| [rad]; peak |u| over the whole run [N.m]; ``diverged`` when the loop
@@ -28,34 +27,14 @@ left the bounds (|e| > ``diverge_threshold``, non-finite values) before the end.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
-from modarm.errors import SweepConfigError
 from modarm.plant.plant import Plant
 from modarm.sweep.runs import ControllerKind, RunMetrics, RunParams, RunTask
 
 METRIC_SAMPLE_PERIOD = 1e-3  # [s] state samples kept for the metrics
-
-
-@dataclass(frozen=True)
-class PDGains:
-    """Independent-joint PD gains u_i = kp e_i + kd ed_i, e = y_r - q.
-
-    Attributes:
-        kp: proportional gain [N.m/rad].
-        kd: derivative gain [N.m.s/rad].
-    """
-
-    kp: float = 400.0
-    kd: float = 40.0
-
-    def __post_init__(self) -> None:
-        if not (self.kp > 0 and self.kd > 0 and math.isfinite(self.kp + self.kd)):
-            raise SweepConfigError(
-                f"PD gains must be finite and > 0, got kp={self.kp} kd={self.kd}"
-            )
 
 
 def task_robot(task: RunTask):
@@ -78,89 +57,16 @@ def task_reference(plant: Plant, params: RunParams):
     )
 
 
-def error_metrics(
-    t: np.ndarray, e: np.ndarray, tau: np.ndarray, params: RunParams, diverged: bool
-) -> RunMetrics:
-    """RunMetrics from sampled times t (N,), errors e (N, n) [rad] and torques tau (N, n)."""
-    window = t >= params.settle_time
-    ew = np.abs(e[window])
-    finite_tau = tau[np.all(np.isfinite(tau), axis=1)] if tau.size else tau
-    return RunMetrics(
-        max_error=float(ew.max()) if ew.size else math.nan,
-        rms_error=float(np.sqrt(np.mean(ew**2))) if ew.size else math.nan,
-        peak_torque=float(np.abs(finite_tau).max()) if finite_tau.size else math.nan,
-        diverged=bool(diverged),
-        steps=int(t.size),
-        sim_time=float(t[-1]) if t.size else 0.0,
-    )
-
-
-def simulate_pd(
-    plant: Plant, reference, params: RunParams, gains: PDGains = PDGains()
-) -> RunMetrics:
-    """Closed-loop PD run on ``plant`` (semi-implicit Euler, step ``params.dt``).
-
-    u = sat(kp (y_r - q) + kd (yd_r - qd)), saturated at the effort limits when
-    they are finite and positive; qdd = ABA(q, qd, u + friction(qd)).
-    """
-    if params.dt is None:
-        raise SweepConfigError(
-            "the PD work function needs a numeric dt (its semi-implicit Euler has no step "
-            "plan); valid: dt > 0 [s]"
-        )
-    n = plant.n
-    steps = int(round(params.duration / params.dt))
-    limit = plant.effort_limits
-    limit = np.where(np.isfinite(limit) & (limit > 0), limit, np.inf)
-    q = np.array(reference.evaluate(0.0)[0], dtype=float)
-    qd = np.zeros(n)
-    ts, es, us = [], [], []
-    diverged = False
-    for k in range(steps):
-        t = k * params.dt
-        y, yd, _ = reference.evaluate(t)
-        e = y - q
-        if not np.all(np.isfinite(e)) or np.max(np.abs(e)) > params.diverge_threshold:
-            diverged = True
-            break
-        u = np.clip(gains.kp * e + gains.kd * (yd - qd), -limit, limit)
-        ts.append(t)
-        es.append(e)
-        us.append(u)
-        qdd = plant.forward_dynamics(q, qd, u + plant.friction_torque(qd))
-        qd = qd + params.dt * qdd
-        q = q + params.dt * qd
-    return error_metrics(
-        np.array(ts), np.array(es).reshape(-1, n), np.array(us).reshape(-1, n), params, diverged
-    )
-
-
-def pd_work(task: RunTask) -> RunMetrics:
-    """Work function: the PD loop of :func:`simulate_pd` on the task's assembly."""
-    plant = task_robot(task).plant
-    return simulate_pd(plant, task_reference(plant, task.params), task.params)
-
-
 def make_controller(kind: ControllerKind, reference, plant: Plant):
-    """The controller of ``kind``, with the parameters every assembly shares."""
-    from modarm.control import (
-        ComputedTorqueController,
-        DecentralizedController,
-        GainSet,
-        PDController,
-        baseline_gains,
-    )
+    """The controller of ``kind``, with the parameters every assembly shares: the paper's
+    (:class:`~modarm.control.ControllerParams` defaults) and, for the baselines, the fair
+    gains (:attr:`~modarm.control.GainSet.FAIR`)."""
+    from modarm.control import GainSet
+    from modarm.sim.experiments import ControllerChoice
+    from modarm.sim.experiments import make_controller as experiment_controller
 
-    if kind is ControllerKind.PAPER:
-        return DecentralizedController(reference)
-    kp, kd = baseline_gains(GainSet.FAIR)
-    if kind is ControllerKind.PD:
-        return PDController(reference, kp, kd, label="fair")
-    if kind is ControllerKind.COMPUTED_TORQUE:
-        return ComputedTorqueController(reference, plant, kp, kd, label="fair")
-    raise SweepConfigError(
-        f"unknown controller {kind!r}; valid: {', '.join(k.value for k in ControllerKind)}"
-    )
+    gains = None if kind is ControllerKind.FUZZY else GainSet.FAIR
+    return experiment_controller(ControllerChoice(kind, gains), reference, plant)
 
 
 def control_work(task: RunTask, backend=None) -> RunMetrics:
@@ -220,6 +126,15 @@ def control_work(task: RunTask, backend=None) -> RunMetrics:
         diverged = True
     m = run_metrics(res.metrics(), res.t, diverged, backend.value)
     return replace(m, step=float(step), integrator=integrator.value)
+
+
+def reference_work(task: RunTask) -> RunMetrics:
+    """Work function: :func:`control_work` on the plain-Python path of the same core
+    (``Backend.REFERENCE``): a fresh worker process runs it without a numba compile or a
+    cache load (the engine tests use it with the PD controller)."""
+    from modarm.sim import Backend
+
+    return control_work(task, backend=Backend.REFERENCE)
 
 
 def run_metrics(metrics: dict, t: np.ndarray, diverged: bool, backend: str) -> RunMetrics:

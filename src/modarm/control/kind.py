@@ -1,0 +1,31 @@
+"""Which controller family a run uses: the one :class:`ControllerKind` of the project.
+
+The CLI (``modarm simulate --controller``), the experiments (:mod:`modarm.sim.experiments`),
+the studio and the sweep (:mod:`modarm.sweep.runs`) all use this enum. The sweep stores
+its own names for the members in its run keys and databases
+(:data:`modarm.sweep.runs.SWEEP_NAMES`), so databases written before the two former enums
+were merged still open and resume.
+"""
+
+from __future__ import annotations
+
+import enum
+
+
+class ControllerKind(enum.Enum):
+    """Controller families.
+
+    * ``FUZZY``: the decentralized adaptive fuzzy controller, eq. (14), (26)-(30).
+    * ``PD``: independent-joint PD baseline.
+    * ``CT``: computed torque, the model-based baseline (exact M, C, G).
+
+    ``PAPER`` and ``COMPUTED_TORQUE`` are aliases of ``FUZZY`` and ``CT`` (the sweep's
+    former spelling, kept for scripts that also run against older trees, such as
+    ``bench/sweep_subset.py``); iteration lists the three members only.
+    """
+
+    FUZZY = "fuzzy"
+    PD = "pd"
+    CT = "ct"
+    PAPER = "fuzzy"  # alias of FUZZY
+    COMPUTED_TORQUE = "ct"  # alias of CT
