@@ -268,3 +268,24 @@ class ReferenceKind(enum.Enum):
     PAPER_B = "paper_b"
     DEFAULT = "default"
     QUINTIC = "quintic"
+
+
+def trajectory_from_dict(spec: dict) -> Trajectory:
+    """The trajectory that :meth:`Trajectory.to_dict` described (its inverse).
+
+    JSON keeps every float exactly, so the rebuilt trajectory samples the same values as
+    the original one (a result file recomputes its reference from it,
+    :mod:`modarm.results.result`).
+
+    Raises:
+        TrajectoryError: an unknown ``type`` or missing fields (the message lists the types).
+    """
+    kinds = {"sum_of_sines": SumOfSines, "quintic": QuinticPointToPoint}
+    kind = spec.get("type") if isinstance(spec, dict) else None
+    if kind not in kinds:
+        raise TrajectoryError(f"unknown reference type {kind!r}; valid: {', '.join(sorted(kinds))}")
+    fields = {k: v for k, v in spec.items() if k != "type"}
+    try:
+        return kinds[kind](**fields)
+    except TypeError as err:
+        raise TrajectoryError(f"reference of type '{kind}': {err}") from None

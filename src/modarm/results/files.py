@@ -91,8 +91,11 @@ def save_result(arrays: dict[str, np.ndarray], record: dict, path: str | Path) -
     return npz, js
 
 
-def load_result(path: str | Path, names: tuple[str, ...]) -> tuple[dict[str, np.ndarray], dict]:
-    """The arrays ``names`` and the record of a result written by :func:`save_result`.
+def load_result(
+    path: str | Path, names: tuple[str, ...], optional: tuple[str, ...] = ()
+) -> tuple[dict[str, np.ndarray], dict]:
+    """The arrays ``names`` (and those of ``optional`` the file holds) and the record of a
+    result written by :func:`save_result`.
 
     Raises:
         ResultsFormatError: a file is missing, corrupt, incomplete, or the pair does not match.
@@ -115,7 +118,7 @@ def load_result(path: str | Path, names: tuple[str, ...]) -> tuple[dict[str, np.
                     "by another program?)",
                     source=str(npz),
                 )
-            arrays = {k: data[k] for k in names}
+            arrays = {k: data[k] for k in (*names, *optional) if k in present}
             record = json.loads(str(data[RECORD_KEY]))
     except ResultsFormatError:
         raise

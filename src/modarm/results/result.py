@@ -3,6 +3,23 @@
 A run is saved as ``run.npz`` (the arrays and the record) with ``run.json`` (the
 record again: assembly name, file and sha256, controller with all its parameters,
 simulation settings, package versions, seed, metrics); see :mod:`modarm.results.files`.
+
+What the ``.npz`` holds (sized to the work, nothing stored twice, states in float64):
+
+* always ``t``, ``q``, ``qd``, ``tau``, ``t_z``, ``z`` and the reference ``y`` (:data:`STORED`;
+  ``y`` stays for readers of the bare ``.npz`` such as the viewer's ghost robot);
+* ``yd``, ``ydd`` only when they cannot be recomputed: when the record's
+  ``controller.reference`` rebuilds (:func:`modarm.control.trajectories.trajectory_from_dict`) to a
+  trajectory whose samples at ``t`` equal ``y``, ``yd``, ``ydd`` bit for bit (checked when
+  saving), they are left out and :meth:`SimulationResult.load` samples them again;
+* ``tau_cmd``, ``q_sensed``, ``qd_sensed`` only when they differ from ``tau``, ``q``,
+  ``qd`` (the ideal actuator / sensor profile makes them equal); absent, they load as
+  those.
+
+The record's ``derived_arrays`` (:data:`DERIVED_KEY`) names each array left out and
+where it comes from (``"reference"`` or the array it equals). Files written before this
+layout (every array stored; or, older still, without the three actuator-layer arrays)
+load as they are.
 """
 
 from __future__ import annotations
@@ -18,6 +35,14 @@ ARRAYS = ("t", "q", "qd", "tau", "t_z", "z", "y", "yd", "ydd")
 SENSED_ARRAYS = ("tau_cmd", "q_sensed", "qd_sensed")
 """The actuator layer's arrays (:mod:`modarm.actuation`); a file without them reads them
 as tau, q, qd."""
+STORED = ("t", "q", "qd", "tau", "t_z", "z", "y")
+"""Arrays every result file holds."""
+REFERENCE_ARRAYS = ("yd", "ydd")
+"""Reference derivatives at ``t``: stored only when the record cannot recompute them."""
+SAME_AS = {"tau_cmd": "tau", "q_sensed": "q", "qd_sensed": "qd"}
+"""Actuator-layer array -> the array it equals under the ideal profile."""
+DERIVED_KEY = "derived_arrays"
+"""Record entry of a file: array left out -> ``"reference"`` or the array it equals."""
 CHECK_TIMES = (1.0, 2.0, 5.0, 10.0, 20.0)
 """Times [s] at which |e| is reported (section IV table)."""
 WINDOW = (5.0, 20.0)
@@ -116,24 +141,65 @@ class SimulationResult:
     def save(self, path: str | Path) -> tuple[Path, Path]:
         """Write ``<stem>.npz`` (arrays + record) and ``<stem>.json`` (the record); returns both.
 
-        See :mod:`modarm.results.files` (one atomic unit, stem kept exactly as given).
+        See :mod:`modarm.results.files` (one atomic unit, stem kept exactly as given) and the
+        module docstring (which arrays are left out, recorded in ``derived_arrays``).
         """
         from modarm.results.files import save_result
 
-        names = ARRAYS + SENSED_ARRAYS
-        return save_result({k: getattr(self, k) for k in names}, self.record, path)
+        arrays = {k: getattr(self, k) for k in STORED}
+        derived = {}
+        for name, same in SAME_AS.items():
+            value = getattr(self, name)
+            if value is getattr(self, same) or np.array_equal(value, getattr(self, same)):
+                derived[name] = same
+            else:
+                arrays[name] = value
+        ref = recorded_reference(self.record)
+        sampled = ref.sample(self.t) if ref is not None else None
+        mine = (self.y, self.yd, self.ydd)
+        if sampled is not None and all(map(np.array_equal, sampled, mine)):
+            derived.update(dict.fromkeys(REFERENCE_ARRAYS, "reference"))
+        else:
+            arrays.update(yd=self.yd, ydd=self.ydd)
+        return save_result(arrays, {**self.record, DERIVED_KEY: derived}, path)
 
     @classmethod
     def load(cls, path: str | Path) -> SimulationResult:
-        """Read a run written by :meth:`save` (give either file or the stem).
+        """Read a run written by :meth:`save` (give either file or the stem), older layouts
+        included (see the module docstring).
 
         Raises:
-            ResultsFormatError: missing, corrupt or mismatched files.
+            ResultsFormatError: missing, corrupt or mismatched files, or a reference left out
+                that the record cannot rebuild.
         """
-        from modarm.results.files import load_result
+        from modarm.results.files import load_result, result_paths
 
-        try:
-            arrays, record = load_result(path, ARRAYS + SENSED_ARRAYS)
-        except ResultsFormatError:  # written before the actuator layer: tau, q, qd
-            arrays, record = load_result(path, ARRAYS)
+        arrays, record = load_result(path, STORED, REFERENCE_ARRAYS + SENSED_ARRAYS)
+        missing = [k for k in REFERENCE_ARRAYS if k not in arrays]
+        if missing:
+            derived = record.get(DERIVED_KEY, {})
+            ref = recorded_reference(record)
+            if ref is None or any(derived.get(k) != "reference" for k in missing):
+                raise ResultsFormatError(
+                    f"incomplete results file: missing {', '.join(missing)} and its record "
+                    "cannot recompute them (no rebuildable controller.reference)",
+                    source=str(result_paths(path)[0]),
+                )
+            _, arrays["yd"], arrays["ydd"] = ref.sample(arrays["t"])
         return cls(**arrays, record=record)
+
+
+def recorded_reference(record: dict):
+    """The reference trajectory a record's ``controller.reference`` describes, or None when
+    there is none or it does not rebuild (:func:`modarm.control.trajectories.trajectory_from_dict`)."""
+    from modarm.control.trajectories import trajectory_from_dict
+    from modarm.errors import TrajectoryError
+
+    controller = record.get("controller") if isinstance(record, dict) else None
+    spec = controller.get("reference") if isinstance(controller, dict) else None
+    if spec is None:
+        return None
+    try:
+        return trajectory_from_dict(spec)
+    except (TrajectoryError, TypeError, ValueError):
+        return None
