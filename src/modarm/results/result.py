@@ -9,9 +9,10 @@ What the ``.npz`` holds (sized to the work, nothing stored twice, states in floa
 * always ``t``, ``q``, ``qd``, ``tau``, ``t_z``, ``z`` and the reference ``y`` (:data:`STORED`;
   ``y`` stays for readers of the bare ``.npz`` such as the viewer's ghost robot);
 * ``yd``, ``ydd`` only when they cannot be recomputed: when the record's
-  ``controller.reference`` rebuilds (:func:`modarm.control.trajectories.trajectory_from_dict`) to a
-  trajectory whose samples at ``t`` equal ``y``, ``yd``, ``ydd`` bit for bit (checked when
-  saving), they are left out and :meth:`SimulationResult.load` samples them again;
+  ``controller.reference`` rebuilds
+  (:func:`modarm.control.trajectories.trajectory_from_dict`) to a trajectory whose samples
+  at ``t`` equal ``y``, ``yd``, ``ydd`` bit for bit (checked when saving), they are left out and
+  :meth:`SimulationResult.load` samples them again;
 * ``tau_cmd``, ``q_sensed``, ``qd_sensed`` only when they differ from ``tau``, ``q``,
   ``qd`` (the ideal actuator / sensor profile makes them equal); absent, they load as
   those.
@@ -191,7 +192,8 @@ class SimulationResult:
 
 def recorded_reference(record: dict):
     """The reference trajectory a record's ``controller.reference`` describes, or None when
-    there is none or it does not rebuild (:func:`modarm.control.trajectories.trajectory_from_dict`)."""
+    there is none or it does not rebuild
+    (:func:`modarm.control.trajectories.trajectory_from_dict`)."""
     from modarm.control.trajectories import trajectory_from_dict
     from modarm.errors import TrajectoryError
 
