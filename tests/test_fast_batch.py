@@ -9,10 +9,10 @@ from modarm.assembly.robot import load_robot
 from modarm.control.decentralized import DecentralizedController
 from modarm.control.params import ControllerParams
 from modarm.control.trajectories import SumOfSines, paper_reference_a
-from modarm.errors import SimulationDivergedError
+from modarm.errors import DimensionError, SimulationDivergedError
 from modarm.fast.batch import run_batch
-from modarm.sim import SimulationConfig
-from modarm.sim.loop import run_loop
+from modarm.results.result import ARRAYS, SENSED_ARRAYS, SimulationResult
+from modarm.sim import SimulationConfig, simulate
 from modarm.util.paths import ASSEMBLIES_DIR
 
 
@@ -34,14 +34,18 @@ def test_batch_equals_independent_runs(robot, threads):
     x0[:, :4] += rng.normal(0.0, 0.3, (b, 4))
     cfg = SimulationConfig(duration=0.1, record_rate=2e3, progress=False)
     res = run_batch(plant, ctrls, x0, cfg, num_threads=threads)
-    assert not res.diverged.any()
+    assert not res.diverged.any() and len(res) == b
     for i in range(b):
-        single = run_loop(plant, ctrls[i], x0[i], cfg)
-        for name in ("t", "q", "qd", "tau", "t_z", "z"):
-            np.testing.assert_array_equal(getattr(res.runs[i], name), getattr(single, name))
-        assert res.runs[i].metrics == single.metrics
+        single = simulate(plant, ctrls[i], x0[i, :2], x0[i, 2:4], cfg, z0=x0[i, 4:])
+        assert isinstance(res[i], SimulationResult)  # the single run's result type
+        for name in ARRAYS + SENSED_ARRAYS:
+            np.testing.assert_array_equal(getattr(res[i], name), getattr(single, name))
+        assert res[i].metrics() == single.metrics()
+        assert res[i].record["controller"] == single.record["controller"]
+        assert res[i].record["batch_index"] == i
     q = res.stack("q")
     assert q.shape == (b, 201, 2) and np.abs(q[0, -1] - q[1, -1]).max() > 1e-6
+    assert [r.q.shape for r in res] == [(201, 2)] * b
 
 
 def test_batch_reports_divergence_exactly_like_a_single_run(robot):
@@ -55,7 +59,7 @@ def test_batch_reports_divergence_exactly_like_a_single_run(robot):
     assert list(res.diverged) == [False, True, True]
     for i in (1, 2):
         with pytest.raises(SimulationDivergedError) as info:
-            run_loop(plant, ctrls[i], x0[i], cfg)
+            simulate(plant, ctrls[i], x0[i, :2], x0[i, 2:4], cfg, z0=x0[i, 4:])
         single, batch = info.value, res.errors[i]
         assert (batch.time, batch.joint, batch.quantity, str(batch)) == (
             single.time,
@@ -63,4 +67,27 @@ def test_batch_reports_divergence_exactly_like_a_single_run(robot):
             single.quantity,
             str(single),
         )
-        np.testing.assert_array_equal(res.runs[i].q, single.partial.q)
+        assert isinstance(res[i], SimulationResult)
+        np.testing.assert_array_equal(res[i].q, single.partial.q)
+        assert res[i].record["diverged"] == single.partial.record["diverged"]
+
+
+def test_an_actuation_profile_passes_through_a_batch(robot):
+    from modarm.actuation import get_profile
+
+    plant = robot.plant
+    ctrls = [DecentralizedController(paper_reference_a()) for _ in range(2)]
+    x0 = np.stack([np.concatenate(([2.0, 2.0], [0.0, 0.0], c.initial_state())) for c in ctrls])
+    cfg = SimulationConfig(duration=0.05, progress=False)
+    module = get_profile("module")
+    res = run_batch(plant, ctrls, x0, cfg, actuation=[module, None], num_threads=2)
+    for i, prof in enumerate((module, None)):
+        single = simulate(plant, ctrls[i], x0[i, :2], x0[i, 2:4], cfg, actuation=prof)
+        for name in ARRAYS + SENSED_ARRAYS:
+            np.testing.assert_array_equal(getattr(res[i], name), getattr(single, name))
+    assert "actuation" in res[0].record and "actuation" not in res[1].record
+    assert not np.array_equal(res[0].tau, res[1].tau)  # the drives change the run
+    same = run_batch(plant, ctrls, x0, cfg, actuation=module)  # one profile for every run
+    np.testing.assert_array_equal(same[1].tau, res[0].tau)
+    with pytest.raises(DimensionError, match="actuation"):
+        run_batch(plant, ctrls, x0, cfg, actuation=[module])

@@ -1,39 +1,50 @@
 """A batch of closed-loop runs: a stack of single runs of the one compiled loop.
 
-Each run is prepared and run exactly like :func:`modarm.sim.loop.run_loop` (same driver,
-same checks, same recording), so run b of a batch *is* the single run with the same data,
-and a diverging run is reported exactly as it would be alone (the same
-:class:`~modarm.errors.SimulationDivergedError`, with its partial record); the other runs
-go on. The compiled driver releases the GIL (``nogil``), so ``num_threads`` runs proceed
-in parallel threads.
+Run b of a batch *is* :func:`modarm.sim.simulate` with run b's data (same driver, same
+checks, same recording, same record), so a batch returns what a single run returns, one
+:class:`~modarm.results.result.SimulationResult` per run, and a diverging run is reported
+exactly as it would be alone (the same :class:`~modarm.errors.SimulationDivergedError`,
+its partial result in the batch); the other runs go on. The compiled driver releases the
+GIL (``nogil``), so ``num_threads`` runs proceed in parallel threads.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from modarm.errors import DimensionError, SimulationDivergedError
+from modarm.results.result import SimulationResult
 from modarm.sim.config import SimulationConfig
-from modarm.sim.loop import announce_compile, prepare, reference_sampler, run_prepared
-from modarm.sim.output import LoopOutput
+from modarm.sim.simulate import simulate
 
 
 @dataclass(frozen=True, eq=False)
-class BatchResult:
-    """The runs of a batch, in order.
+class BatchResult(Sequence):
+    """The runs of a batch, in order: a sequence of :class:`SimulationResult`.
+
+    ``batch[b]`` is run b's result (for a diverged run its partial result, as
+    ``err.partial`` of the single run; None if it diverged before its first sample).
 
     Attributes:
-        runs: run b's :class:`~modarm.sim.output.LoopOutput` (for a diverged run: its
-            partial record).
+        runs: run b's result.
         errors: run b's divergence, or None.
     """
 
-    runs: tuple[LoopOutput, ...]
+    runs: tuple[SimulationResult | None, ...]
     errors: tuple[SimulationDivergedError | None, ...]
+
+    def __len__(self) -> int:
+        return len(self.runs)
+
+    def __getitem__(self, b):
+        return self.runs[b]
+
+    def __iter__(self) -> Iterator[SimulationResult | None]:
+        return iter(self.runs)
 
     @property
     def diverged(self) -> np.ndarray:
@@ -41,8 +52,9 @@ class BatchResult:
         return np.array([e is not None for e in self.errors])
 
     def stack(self, name: str) -> np.ndarray:
-        """Array ``name`` (q, qd, tau, z, t, t_z) of every run, stacked (B, ...); the runs
-        must have the same length (none diverged)."""
+        """Array ``name`` (t, q, qd, tau, t_z, z, y, yd, ydd, tau_cmd, q_sensed, qd_sensed) of
+        every run stacked, shape (B, ...); the runs must have the same length (none
+        diverged)."""
         return np.stack([getattr(r, name) for r in self.runs])
 
 
@@ -53,6 +65,8 @@ def run_batch(
     config: SimulationConfig,
     *,
     num_threads: int = 1,
+    actuation: object | Sequence[object | None] | None = None,
+    robot: object | None = None,
 ) -> BatchResult:
     """Run ``controllers[b]`` from ``x0[b]`` on ``plant`` for every b.
 
@@ -60,35 +74,50 @@ def run_batch(
         plant: the plant of every run.
         controllers: one controller per run (its reference, gains, fuzzy system).
         x0: (B, 2n + m) initial states [q0, qd0, z0].
-        config: the settings of every run.
+        config: the settings of every run (the progress bar is off in a batch).
         num_threads: threads running the compiled loop side by side.
+        actuation: the actuator / sensor profile (:mod:`modarm.actuation`) of every run,
+            or one per run (a sequence of B profiles or None); None: ideal.
+        robot: for the records (as :func:`~modarm.sim.simulate`).
+
+    Raises:
+        DimensionError: ``x0`` or ``actuation`` does not have one entry per controller.
     """
     x0 = np.asarray(x0, dtype=float)
-    if x0.ndim != 2 or x0.shape[0] != len(controllers):
-        raise DimensionError("x0", f"({len(controllers)}, 2n + m)", x0.shape)
-    quiet = _quiet(config)
-    preps = [prepare(plant, c, x, quiet) for c, x in zip(controllers, x0, strict=True)]
-    if any(p.compiled for p in preps):
-        announce_compile()
+    count = len(controllers)
+    if x0.ndim != 2 or x0.shape[0] != count:
+        raise DimensionError("x0", f"({count}, 2n + m)", x0.shape)
+    if isinstance(actuation, Sequence) and not isinstance(actuation, str):
+        profiles = tuple(actuation)
+        if len(profiles) != count:
+            raise DimensionError("actuation profiles", (count,), (len(profiles),))
+    else:
+        profiles = (actuation,) * count
+    quiet = replace(config, progress=False)
+    n = plant.n
 
-    def one(b: int) -> tuple[LoopOutput, SimulationDivergedError | None]:
+    def one(b: int) -> tuple[SimulationResult | None, SimulationDivergedError | None]:
+        x = x0[b]
         try:
-            out = run_prepared(
-                preps[b], reference_sampler(controllers[b].reference), plant.joint_names
+            res = simulate(
+                plant,
+                controllers[b],
+                x[:n],
+                x[n : 2 * n],
+                quiet,
+                z0=x[2 * n :],
+                robot=robot,
+                extra={"batch_index": b},
+                actuation=profiles[b],
             )
-            return out, None
+            return res, None
         except SimulationDivergedError as err:
-            return err.partial, err
+            part = err.partial
+            return (part if isinstance(part, SimulationResult) else None), err
 
     if num_threads <= 1:
-        pairs = [one(b) for b in range(len(preps))]
+        pairs = [one(b) for b in range(count)]
     else:
         with ThreadPoolExecutor(max_workers=num_threads) as pool:
-            pairs = list(pool.map(one, range(len(preps))))
+            pairs = list(pool.map(one, range(count)))
     return BatchResult(tuple(p[0] for p in pairs), tuple(p[1] for p in pairs))
-
-
-def _quiet(config: SimulationConfig) -> SimulationConfig:
-    import dataclasses
-
-    return dataclasses.replace(config, progress=False)
