@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from modarm.errors import SweepConfigError
-from modarm.sweep.report import format_table, plot_error_histogram, summarize
+from modarm.sweep.report import format_table, plot_error_histogram, summary_rows
 from modarm.sweep.runs import (
     ControllerKind,
     RunMetrics,
@@ -201,7 +201,7 @@ def test_summary_statistics_by_dof_and_controller(tmp_path):
         store.record(tasks[6], _failed(tasks[6]))
         store.record(tasks[7], _done(tasks[7], max_error=0.2))
         rows = store.rows()
-    s2, s3 = summarize(rows, tolerance=0.05)
+    s2, s3 = summary_rows(rows, tolerance=0.05)
     assert (s2.controller, s2.dof, s2.runs, s2.failed, s2.diverged) == ("paper", 2, 7, 1, 1)
     assert s2.converged == pytest.approx(4 / 7)  # 0.01 .. 0.04 of 7 runs
     assert s2.median == pytest.approx(0.03)

@@ -14,9 +14,9 @@ from modarm.cli import main
 from modarm.commands import verify as verify_cmd
 from modarm.decomposition import LocalSplit
 from modarm.decomposition.verify import (
-    Backend,
     Check,
     CheckKind,
+    Engine,
     VerifyOptions,
     sample_states,
     verify_plant,
@@ -142,12 +142,12 @@ def test_mujoco_rows_in_report():
     robot = load_robot(PAPER_B)
     report = verify_plant(
         robot.plant,
-        VerifyOptions(samples=8, against=(Backend.MUJOCO,), split=LocalSplit.FROZEN),
+        VerifyOptions(samples=8, against=(Engine.MUJOCO,), split=LocalSplit.FROZEN),
         urdf=robot.urdf,
     )
     assert report["mujoco_mass_matrix"].passed and report["mujoco_bias"].passed
     with pytest.raises(VerificationError, match="URDF"):
-        verify_plant(robot.plant, VerifyOptions(samples=4, against=(Backend.MUJOCO,)))
+        verify_plant(robot.plant, VerifyOptions(samples=4, against=(Engine.MUJOCO,)))
 
 
 def test_mujoco_missing_is_a_clear_error(monkeypatch):

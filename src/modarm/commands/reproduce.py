@@ -30,6 +30,7 @@ import json
 import time
 from pathlib import Path
 
+from modarm.commands.simulate import add_duration_and_step
 from modarm.control import ControllerParams, DecentralizedController
 from modarm.decomposition import Decomposition, LocalSplit
 from modarm.hinf import hinf_check
@@ -45,7 +46,7 @@ from modarm.sim.experiments import (
     run_case,
 )
 from modarm.sim.reproduction import band_tasks, paper_band_run, run_band, table_markdown
-from modarm.sim.step_plan import plan_run, step_argument
+from modarm.sim.step_plan import plan_run
 from modarm.util.atomic import write_atomic
 from modarm.util.parallel import map_tasks
 
@@ -56,12 +57,9 @@ CONFIGS = ("paper_a", "paper_b")
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="reproduce", help="output directory")
-    parser.add_argument("--duration", type=float, default=20.0, help="[s]")
-    parser.add_argument(
-        "--step",
-        type=step_argument,
-        default=None,
-        help="RK4 step of the fuzzy runs [s], or auto (default): the paper's 5e-5 s where the "
+    add_duration_and_step(
+        parser,
+        "RK4 step of the fuzzy runs [s], or auto (default): the paper's 5e-5 s where the "
         "stability estimate allows it (modarm.sim.step_plan)",
     )
     parser.add_argument(

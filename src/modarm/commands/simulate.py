@@ -37,6 +37,12 @@ def _enum_names(e) -> list[str]:
     return [m.value for m in e]
 
 
+def add_duration_and_step(parser: argparse.ArgumentParser, step_help: str) -> None:
+    """``--duration`` [s] (default 20) and ``--step`` [s] or ``auto`` (default, None)."""
+    parser.add_argument("--duration", type=float, default=20.0, help="[s]")
+    parser.add_argument("--step", type=step_argument, default=None, help=step_help)
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.formatter_class = argparse.ArgumentDefaultsHelpFormatter  # --help shows defaults
     parser.add_argument(
@@ -51,12 +57,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="paper",
         help="baseline gains: paper K = [4, 10] or fair (~254, 135)",
     )
-    parser.add_argument("--duration", type=float, default=20.0, help="[s]")
-    parser.add_argument(
-        "--step",
-        type=step_argument,
-        default=None,
-        help="integration step [s], or auto (default): chosen from the robot's stability "
+    add_duration_and_step(
+        parser,
+        "integration step [s], or auto (default): chosen from the robot's stability "
         "estimate (modarm.sim.step_plan)",
     )
     parser.add_argument(

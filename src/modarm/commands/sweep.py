@@ -134,14 +134,14 @@ def _tasks(args: argparse.Namespace) -> list:
 
 def _report(db: Path, plot: str | None, tolerance: float) -> None:
     from modarm.errors import SweepConfigError
-    from modarm.sweep.report import format_table, plot_error_histogram, summarize
+    from modarm.sweep.report import format_table, plot_error_histogram, summary_rows
     from modarm.sweep.store import ResultStore
 
     if not db.is_file():
         raise SweepConfigError("results database not found; run a sweep first", source=str(db))
     with ResultStore(db) as store:
         rows = store.rows()
-    print(format_table(summarize(rows, tolerance=tolerance), tolerance=tolerance))
+    print(format_table(summary_rows(rows, tolerance=tolerance), tolerance=tolerance))
     out = Path(plot) if plot else db.with_name(f"{db.stem}_errors.png")
     print(f"wrote {plot_error_histogram(rows, out)}")
 

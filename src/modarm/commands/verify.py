@@ -41,14 +41,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from modarm.decomposition import LocalSplit
-    from modarm.decomposition.verify import Backend, VerifyOptions, verify_plant
+    from modarm.decomposition.verify import Engine, VerifyOptions, verify_plant
 
     plant, urdf, name = load_plant_target(args.file)
     options = VerifyOptions(
         samples=args.samples,
         seed=args.seed,
         split=LocalSplit(args.split),
-        against=tuple(Backend(b) for b in dict.fromkeys(args.against)),
+        against=tuple(Engine(b) for b in dict.fromkeys(args.against)),
     )
     report = verify_plant(plant, options, urdf=urdf, name=name)
     print(report.table())

@@ -25,7 +25,7 @@ P_j B_j = [0, 1]^T) because no controller is involved; call
 :func:`modarm.decomposition.interconnection_bound_along` with a closed-loop run's s for
 the real figure.
 
-The MuJoCo rows (``Backend.MUJOCO``) load the exported URDF in MuJoCo (visual and
+The MuJoCo rows (``Engine.MUJOCO``) load the exported URDF in MuJoCo (visual and
 collision elements removed, ``balanceinertia="false"``, armature copied from the model)
 and compare the joint-space inertia and the bias forces with Pinocchio.
 """
@@ -60,8 +60,9 @@ class CheckKind(Enum):
     INFO = "info"  # reported, never fails
 
 
-class Backend(Enum):
-    """Second dynamics engines to compare against."""
+class Engine(Enum):
+    """Second dynamics engines to compare against (the simulation's compiled / plain path is
+    :class:`modarm.sim.config.Backend`, another concept)."""
 
     MUJOCO = "mujoco"
 
@@ -225,7 +226,7 @@ class VerifyOptions:
     qd_max: float = 2.0
     qdd_max: float = 5.0
     mujoco_tol: float = 1e-9
-    against: tuple[Backend, ...] = ()
+    against: tuple[Engine, ...] = ()
 
     def __post_init__(self) -> None:
         if self.samples < 2:
@@ -235,9 +236,9 @@ class VerifyOptions:
         if not isinstance(self.split, LocalSplit):
             raise VerificationError(f"split must be a LocalSplit, got {self.split!r}")
         for b in self.against:
-            if not isinstance(b, Backend):
+            if not isinstance(b, Engine):
                 raise VerificationError(
-                    f"unknown backend {b!r}; valid: {', '.join(x.value for x in Backend)}"
+                    f"unknown engine {b!r}; valid: {', '.join(x.value for x in Engine)}"
                 )
 
 
@@ -277,7 +278,7 @@ def verify_plant(
     Args:
         plant: the plant (any :class:`Plant`, including subclasses).
         options: sampling and tolerances; default :class:`VerifyOptions()`.
-        urdf: URDF text of the plant, needed for ``Backend.MUJOCO``.
+        urdf: URDF text of the plant, needed for ``Engine.MUJOCO``.
         name: label of the report (default ``plant.name``).
 
     Returns:
@@ -384,7 +385,7 @@ def verify_plant(
         )
     )
 
-    if Backend.MUJOCO in opt.against:
+    if Engine.MUJOCO in opt.against:
         if urdf is None:
             raise VerificationError("the MuJoCo comparison needs the URDF text of the plant")
         m_err, bias_err = compare_with_mujoco(plant, urdf, q, qd)

@@ -72,17 +72,13 @@ def package_versions() -> dict[str, str]:
 
 
 @dataclass(frozen=True, eq=False)
-class SimulationResult:
-    """One closed-loop run.
+class Trace:
+    """The recorded arrays of a run, as the loop keeps them.
 
     Attributes:
         t: times (N,) [s]. q, qd: joint states (N, n) [rad, rad/s].
         tau: the torque the drives apply (N, n) [N.m] (:mod:`modarm.actuation`).
         t_z, z: controller state record (Nz,), (Nz, m).
-        y, yd, ydd: the reference at ``t``, (N, n).
-        record: JSON-serialisable metadata (see the module docstring).
-        tau_cmd: the controller's command (N, n) [N.m] (None: ``tau``, the ideal profile).
-        q_sensed, qd_sensed: what the controller measured (N, n) (None: q, qd).
     """
 
     t: np.ndarray
@@ -91,6 +87,20 @@ class SimulationResult:
     tau: np.ndarray
     t_z: np.ndarray
     z: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult(Trace):
+    """One closed-loop run: the :class:`Trace` (t, q, qd, tau, t_z, z), the reference and
+    the record.
+
+    Attributes:
+        y, yd, ydd: the reference at ``t``, (N, n).
+        record: JSON-serialisable metadata (see the module docstring).
+        tau_cmd: the controller's command (N, n) [N.m] (None: ``tau``, the ideal profile).
+        q_sensed, qd_sensed: what the controller measured (N, n) (None: q, qd).
+    """
+
     y: np.ndarray
     yd: np.ndarray
     ydd: np.ndarray

@@ -129,12 +129,13 @@ def run_case(
     params: ControllerParams | None = None,
     *,
     controller: Controller | None = None,
-    actuation: object | None = None,
+    **options,
 ) -> tuple[SimulationResult | None, str | None]:
     """Run one controller on one case; returns (result, None) or (partial, error text).
 
     ``controller`` (built by :func:`build_controller` from ``choice``) is used when given,
-    so the caller can inspect it afterwards; otherwise one is built here.
+    so the caller can inspect it afterwards; otherwise one is built here. ``options`` go
+    to :func:`~modarm.sim.simulate` (``actuation``: the actuator / sensor profile).
     """
     ctrl = controller if controller is not None else build_controller(choice, case, params)
     try:
@@ -146,7 +147,7 @@ def run_case(
             config,
             robot=case.robot,
             extra={"case": case.name, "label": choice.label},
-            actuation=actuation,
+            **options,
         )
     except SimulationDivergedError as err:
         return getattr(err, "partial", None), str(err)

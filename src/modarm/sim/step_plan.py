@@ -253,31 +253,15 @@ def step_argument(text: str) -> float | None:
         ) from err
 
 
-def plan_run(
-    plant,
-    controller,
-    duration: float,
-    *,
-    step: float | None = None,
-    integrator: Integrator = Integrator.AUTO,
-    control_period: float | None = None,
-    budget: float = WALL_BUDGET_S,
-    announce=print,
-) -> StepPlan:
+def plan_run(plant, controller, duration: float, *, announce=print, **options) -> StepPlan:
     """Estimate, plan and announce (``announce`` gets the summary, then each warning)
-    before a run; see :func:`plan_step`."""
+    before a run; ``options`` are those of :func:`plan_step` (step, integrator,
+    control_period, budget)."""
     from modarm.sim.stability import estimate_stiffness
 
-    est = estimate_stiffness(plant, controller, duration, sampled=control_period is not None)
-    plan = plan_step(
-        est,
-        controller,
-        duration,
-        step=step,
-        integrator=integrator,
-        control_period=control_period,
-        budget=budget,
-    )
+    sampled = options.get("control_period") is not None
+    est = estimate_stiffness(plant, controller, duration, sampled=sampled)
+    plan = plan_step(est, controller, duration, **options)
     if announce is not None:
         announce(plan.summary())
         for w in plan.warnings:

@@ -49,52 +49,21 @@ GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 """ROS2's gamma."""
 
 
+# Rows of Work.stiff (each 2n wide): M (rows 0..n-1), its LU (rows n..2n-1), then row
+# 2n + S_* of each of these:
+S_KP = 0  # K_p (n)
+S_KD = 1  # K_d (n)
+S_GRAV = 2  # G(q) (n)
+S_ACC = 3  # the unit acceleration for RNEA (n)
+S_RHS = 4  # the n x n system's right-hand side / solution (n)
+S_PIV = 5  # the LU pivots (n, integers stored as floats)
+S_STATE = 6  # the state [q, 0] for RNEA (2n)
+S_ROWS = 7
+
+
 def buffer_rows(n: int) -> int:
-    """Rows of ``Work.stiff`` (each 2n wide) for n joints: M (n), LU (n), then S_* rows."""
-    return 2 * n + 7
-
-
-# --- rows of Work.stiff after M (rows 0..n-1) and LU (rows n..2n-1) ---------------------------
-@register_jitable
-def s_kp(n):
-    """Row of K_p (n)."""
-    return 2 * n
-
-
-@register_jitable
-def s_kd(n):
-    """Row of K_d (n)."""
-    return 2 * n + 1
-
-
-@register_jitable
-def s_grav(n):
-    """Row of G(q) (n)."""
-    return 2 * n + 2
-
-
-@register_jitable
-def s_acc(n):
-    """Row of the unit acceleration for RNEA (n)."""
-    return 2 * n + 3
-
-
-@register_jitable
-def s_rhs(n):
-    """Row of the n x n system's right-hand side / solution (n)."""
-    return 2 * n + 4
-
-
-@register_jitable
-def s_piv(n):
-    """Row of the LU pivots (n, integers stored as floats)."""
-    return 2 * n + 5
-
-
-@register_jitable
-def s_state(n):
-    """Row of the state [q, 0] for RNEA (2n)."""
-    return 2 * n + 6
+    """Rows of ``Work.stiff`` (each 2n wide) for n joints: M (n), LU (n), then the S_* rows."""
+    return 2 * n + S_ROWS
 
 
 @register_jitable
@@ -149,12 +118,12 @@ def stiff_gains(plant, ct, w, ref, y, kp, kd, scratch):
 def mass_matrix(plant, x, sb):
     """M(q) into rows 0..n-1 of sb by n + 1 RNEA calls at qd = 0: M e_j = RNEA(q, 0, e_j) - G.
 
-    q = x[:n]; uses the rows s_state, s_acc, s_grav of sb.
+    q = x[:n]; uses the rows S_STATE, S_ACC, S_GRAV of sb.
     """
     n = plant.n
-    yv = sb[s_state(n)]
-    a = sb[s_acc(n)]
-    gq = sb[s_grav(n)]
+    yv = sb[2 * n + S_STATE]
+    a = sb[2 * n + S_ACC]
+    gq = sb[2 * n + S_GRAV]
     for i in range(n):
         yv[i] = x[i]
         yv[n + i] = 0.0
@@ -229,15 +198,15 @@ def lu_solve(sb, r0, piv, b, n):
 @register_jitable
 def solve_w(sb, gh, b, k, n, ns):
     """k = W^-1 b for W = I - gamma h J_s (gh = gamma h; see the module docstring)."""
-    kp = sb[s_kp(n)]
-    rv = sb[s_rhs(n)]
+    kp = sb[2 * n + S_KP]
+    rv = sb[2 * n + S_RHS]
     for i in range(n):
         mi = sb[i]
         acc = 0.0
         for j in range(n):
             acc += mi[j] * b[n + j]
         rv[i] = acc - gh * kp[i] * b[i]
-    lu_solve(sb, n, sb[s_piv(n)], rv, n)
+    lu_solve(sb, n, sb[2 * n + S_PIV], rv, n)
     for i in range(n):
         k[n + i] = rv[i]
         k[i] = b[i] + gh * rv[i]
@@ -255,8 +224,8 @@ def factor_w(plant, ct, w, ref, gh):
     y = w.y
     for i in range(ns):
         y[i] = x[i]
-    kp = sb[s_kp(n)]
-    kd = sb[s_kd(n)]
+    kp = sb[2 * n + S_KP]
+    kd = sb[2 * n + S_KD]
     stiff_gains(plant, ct, w, ref, y, kp, kd, w.k[2])
     mass_matrix(plant, x, sb)
     for i in range(n):
@@ -265,14 +234,14 @@ def factor_w(plant, ct, w, ref, gh):
         for j in range(n):
             li[j] = mi[j]
         li[i] = li[i] + gh * kd[i] + gh * gh * kp[i]
-    if lu_factor(sb, n, sb[s_piv(n)], n) != 0:  # never for g_hat > 0: then M alone
+    if lu_factor(sb, n, sb[2 * n + S_PIV], n) != 0:  # never for g_hat > 0: then M alone
         for i in range(n):
             mi = sb[i]
             li = sb[n + i]
             for j in range(n):
                 li[j] = mi[j]
             kp[i] = 0.0
-        lu_factor(sb, n, sb[s_piv(n)], n)
+        lu_factor(sb, n, sb[2 * n + S_PIV], n)
 
 
 @register_jitable

@@ -40,7 +40,7 @@ class SummaryRow:
     p95: float
 
 
-def summarize(rows: list[RunRow], *, tolerance: float = DEFAULT_TOLERANCE) -> list[SummaryRow]:
+def summary_rows(rows: list[RunRow], *, tolerance: float = DEFAULT_TOLERANCE) -> list[SummaryRow]:
     """The summary table of ``rows``, sorted by controller then DOF."""
     if not (tolerance > 0 and math.isfinite(tolerance)):
         raise SweepConfigError(f"tolerance must be finite and > 0, got {tolerance}")
