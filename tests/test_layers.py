@@ -20,9 +20,11 @@ LAYERS: tuple[frozenset[str], ...] = tuple(
     for s in (
         "modarm errors",  # the package root (version) and the exception hierarchy
         "util",  # geometry, safe XML, data paths, atomic writes, worker processes
-        "modules plant fuzzy results",  # module library; plant (eq. 1); fuzzy sets; result type
-        "assembly decomposition control viewer",  # robot; eq. 2-5; laws; drawing a robot/run
-        "importers",  # other ecosystems' module data -> a module library
+        "modules plant fuzzy",  # module library; plant (eq. 1); fuzzy sets
+        "assembly decomposition control",  # robot; eq. 2-5; laws and references
+        "importers results",  # module data -> a library; result type (its file recomputes yd,
+        # ydd from the record's reference: results come after control on the data path)
+        "viewer",  # drawing a robot / a run (reads result files)
         "sim fast actuation",  # the simulation (one layer, see the module docstring)
         "hinf sweep",  # studies built on runs: H-infinity check, the sweep
         "studio",  # the browser front-end
