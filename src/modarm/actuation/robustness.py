@@ -41,7 +41,7 @@ FAIL_ERROR = 0.1
 """A run whose max |e| after settling exceeds this [rad] has failed."""
 
 PERIODS = (1e-4, 2e-4, 2.5e-4, 5e-4, 1e-3, 2e-3, 4e-3)
-"""Control periods of the sweep [s]: 10, 5, 4, 2, 1, 0.5, 0.25 kHz (multiples of 5e-5 s)."""
+"""Control periods of the sweep [s]: 10, 5, 4, 2, 1, 0.5, 0.25 kHz."""
 
 NOISES = (1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2)
 """Standard deviations of the noise on q in the sweep [rad]."""
@@ -70,16 +70,17 @@ class StudySize:
         duration: simulated time per run [s]. settle: error figures use t >= settle [s].
         assemblies: assembly names (files under ``assemblies/``, or found by pattern).
         sweep_assemblies: the assemblies of the period and noise sweeps.
-        step: the integrator step [s] (5e-5 s: the paper's; every ideal run of the four
-            default assemblies tracks at it).
         profiles: the profiles of part 1.
+
+    The step and the integrator of every run are planned per assembly, controller and
+    control period (:func:`modarm.actuation.run.plan_actuated`), not fixed: the paper's
+    5e-5 s is beyond RK4's stability bound on light links (the HEBI kit's X5 wrist).
     """
 
     duration: float = 5.0
     settle: float = 3.0
     assemblies: tuple[str, ...] = ()
     sweep_assemblies: tuple[str, ...] = ("paper_a",)
-    step: float = 5e-5
     profiles: tuple[ProfileName, ...] = tuple(ProfileName)
     periods: tuple[float, ...] = PERIODS
     noises: tuple[float, ...] = NOISES
@@ -116,6 +117,7 @@ class Cell:
     control_period: float | None
     q_noise: float
     step: float
+    integrator: str
     diverged: bool
     diverged_at: float | None
     failed: bool
@@ -181,14 +183,25 @@ def run_cell(
     size: StudySize,
     *,
     keep: bool = False,
+    plans: dict | None = None,
 ) -> tuple[Cell, object | None]:
-    """Run one cell; returns it and (when ``keep``) the result for figures."""
-    from modarm.actuation.run import run_actuated
+    """Run one cell; returns it and (when ``keep``) the result for figures.
 
-    h = size.step
+    ``plans``: a cache of step plans by (assembly, controller, control period) (the plan
+    depends on nothing else of the profile).
+    """
+    from modarm.actuation.run import plan_actuated, profile_period, run_actuated
+
     ctrl = build(kind, case)
+    key = (case.name, kind, profile_period(profile))
+    plans = {} if plans is None else plans
+    if key not in plans:
+        plans[key] = plan_actuated(case.robot.plant, ctrl, profile, size.duration)
+    plan = plans[key]
     start = time.perf_counter()
-    res, err = run_actuated(case, ctrl, profile, duration=size.duration, step=h, seed=size.seed)
+    res, err, _ = run_actuated(
+        case, ctrl, profile, duration=size.duration, plan=plan, seed=size.seed
+    )
     wall = time.perf_counter() - start
     metrics: dict = {}
     if res is not None and res.t.size > 1:
@@ -207,7 +220,8 @@ def run_cell(
         profile.name.value,
         profile.control_period,
         profile.q_noise,
-        h,
+        plan.step,
+        plan.integrator.value,
         diverged,
         t_div,
         failed,
@@ -269,6 +283,7 @@ def run_study(size: StudySize, report: Callable[[Cell], None] | None = None) -> 
         size = replace(size, assemblies=names)
     cells: list[Cell] = []
     kept: dict = {}
+    plans: dict = {}
 
     def add(cell: Cell, res) -> None:
         cells.append(cell)
@@ -280,7 +295,9 @@ def run_study(size: StudySize, report: Callable[[Cell], None] | None = None) -> 
         for kind in CONTROLLERS:
             for prof in size.profiles:
                 keep = name == "paper_a" and prof in (ProfileName.IDEAL, ProfileName.HEBI)
-                cell, res = run_cell("profiles", case, kind, get_profile(prof), size, keep=keep)
+                cell, res = run_cell(
+                    "profiles", case, kind, get_profile(prof), size, keep=keep, plans=plans
+                )
                 if keep and res is not None:
                     kept[(kind.value, prof.value)] = res
                 add(cell, res)
@@ -293,7 +310,7 @@ def run_study(size: StudySize, report: Callable[[Cell], None] | None = None) -> 
                 ("noise", size.noises),
             ):
                 for v in values:
-                    cell, _ = run_cell(part, case, kind, sweep_profile(part, v), size)
+                    cell, _ = run_cell(part, case, kind, sweep_profile(part, v), size, plans=plans)
                     add(cell, None)
                     if cell.failed:
                         break
@@ -317,7 +334,8 @@ def profile_table(result: StudyResult) -> str:
     """Markdown table of part 1 (profiles)."""
     head = (
         "| assembly | controller | profile | max abs e [rad] | RMS e [rad] | saturated | "
-        "TV tau [N.m/s] | energy [J] | diverged |\n|---|---|---|---|---|---|---|---|---|\n"
+        "TV tau [N.m/s] | energy [J] | diverged | step [s], integrator |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n"
     )
     rows = []
     for c in result.cells:
@@ -328,7 +346,8 @@ def profile_table(result: StudyResult) -> str:
         rows.append(
             f"| {c.assembly} | {c.controller} | {c.profile} | {_fmt(m.get('max_abs_e'))} | "
             f"{_fmt(m.get('rms_e'))} | {_fmt(m.get('saturated'), 2)} | "
-            f"{_fmt(m.get('tv_per_s'))} | {_fmt(m.get('energy'))} | {div} |"
+            f"{_fmt(m.get('tv_per_s'))} | {_fmt(m.get('energy'))} | {div} | "
+            f"{c.step:.3g} {c.integrator} |"
         )
     return head + "\n".join(rows) + "\n"
 

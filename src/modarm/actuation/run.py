@@ -1,33 +1,77 @@
-"""One run of a case under a profile, as the robustness study needs it."""
+"""One run of a case under a profile, as the robustness study needs it.
+
+The step and the integrator of a run come from the robot's stability estimate
+(:func:`modarm.sim.step_plan.plan_run`, as ``modarm simulate`` and ``modarm sweep`` do by
+default): RK4 at the accuracy step when it is stable there, else a divisor of it or the
+stiff integrator; with a control period (the profile's), a step that divides the period,
+bounded by the plant under a held torque, and here also kept accurate for it
+(:data:`PLANT_ACCURACY`).
+"""
 
 from __future__ import annotations
 
 from modarm.actuation.profile import ActuatorProfile
 from modarm.errors import SimulationDivergedError
 
+PLANT_ACCURACY = 1.0
+"""In sampled mode the step also satisfies |lambda_plant| h <= PLANT_ACCURACY (lambda_plant
+the plant's fastest mode under a held torque: RK4's bound 2.785 / h_max): the planner's
+0.8 x h_max is stable but not accurate there. Measured on hebi_A-2084-01 (light X5 wrist,
+h_max = 1.1e-4 s), computed torque under ``hebi``, 5 s: max |e| 3.12 rad at 8.3e-5 s,
+0.631 at 4.2e-5 s, 0.619 at 2.1e-5 s."""
+
+
+def profile_period(profile: ActuatorProfile | None) -> float | None:
+    """The control period [s] a run under ``profile`` has (None: continuous control)."""
+    if profile is None or profile.is_ideal:
+        return None
+    return profile.control_period
+
+
+def plan_actuated(plant, controller, profile: ActuatorProfile | None, duration: float):
+    """The :class:`~modarm.sim.step_plan.StepPlan` of a run under ``profile`` (nothing
+    printed): planned at the profile's control period, so the period is a multiple of
+    the step."""
+    from modarm.sim.stability import RK4_REAL_LIMIT
+    from modarm.sim.step_plan import _divisor_step, plan_run, plan_step
+
+    period = profile_period(profile)
+    plan = plan_run(plant, controller, duration, control_period=period, announce=None)
+    if period is None:
+        return plan
+    h_ok = plan.estimate.plant_rk4_step * PLANT_ACCURACY / RK4_REAL_LIMIT
+    if plan.step <= h_ok:
+        return plan
+    h = _divisor_step(period, h_ok)  # the step divides the period
+    return plan_step(plan.estimate, controller, duration, step=h, control_period=period)
+
 
 def run_actuated(
-    case, controller, profile: ActuatorProfile, *, duration: float, step: float, seed: int = 0
+    case,
+    controller,
+    profile: ActuatorProfile,
+    *,
+    duration: float,
+    plan=None,
+    seed: int = 0,
 ):
     """Simulate ``controller`` on ``case`` under ``profile``, compiled, every step recorded.
 
-    Returns:
-        (result, None), or (the partial result, the divergence message).
-    """
-    import inspect
+    Args:
+        plan: the run's :class:`~modarm.sim.step_plan.StepPlan` (None:
+            :func:`plan_actuated`).
 
-    from modarm.errors import SimulationError
+    Returns:
+        (result, None, plan), or (the partial result, the divergence message, plan).
+    """
     from modarm.sim import Backend, SimulationConfig, simulate
 
-    if "actuation" not in inspect.signature(simulate).parameters:
-        raise SimulationError(
-            "this tree's simulation core has no actuator hooks yet (issue 13 lands them with "
-            "the core's rewrite); valid now: profile 'ideal' through modarm simulate"
-        )
-
+    if plan is None:
+        plan = plan_actuated(case.robot.plant, controller, profile, duration)
     cfg = SimulationConfig(
         duration=duration,
-        step=step,
+        step=plan.step,
+        integrator=plan.integrator,
         backend=Backend.FAST,
         record_rate=None,
         state_record_rate=10.0,
@@ -45,5 +89,5 @@ def run_actuated(
             actuation=profile,
         )
     except SimulationDivergedError as err:
-        return getattr(err, "partial", None), str(err)
-    return res, None
+        return getattr(err, "partial", None), str(err), plan
+    return res, None, plan

@@ -34,6 +34,9 @@ CORE_SOURCES = tuple(
         "sim/plant_eval.py",
         "sim/recording.py",
         "fast/aba.py",
+        "actuation/hooks.py",  # act (issue 13): the layer's laws are compiled in too
+        "actuation/laws.py",
+        "actuation/layout.py",
     )
 )
 
