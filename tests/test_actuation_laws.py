@@ -144,7 +144,7 @@ def drive(act, X, U, sub, tau_out, cmd_out, qs_out, qds_out):
         H.before_step(act, x, n)
         H.measure(act, x, meas, n)
         for i in range(n):
-            tau_out[k, i] = H.actuator_torque(act, i, U[k // sub, i], x[n + i])
+            tau_out[k, i] = H.actuator_torque(act, i, U[k // sub, i], x, n)
             cmd_out[k, i] = act.S[S_CMD, i]
             qs_out[k, i] = meas[i]
             qds_out[k, i] = meas[n + i]
@@ -242,10 +242,11 @@ def test_encoder_on_the_motor_divides_the_step_by_the_gear_ratio():
 def test_continuous_profile_saturates_every_stage():
     pk = pack(get_profile("module"), _joints(limit=4.0, vmax=math.inf), 1e-3, 10, [0, 0], [0, 0])
     act = H.actuation_arrays(pk, 2)
-    assert [H.actuator_torque(act, i, u, 0.0) for i, u in enumerate((7.0, -2.0))] == [4.0, -2.0]
+    y = np.zeros(4)
+    assert [H.actuator_torque(act, i, u, y, 2) for i, u in enumerate((7.0, -2.0))] == [4.0, -2.0]
     assert pk.S0[S_TARGET].tolist() == [0.0, 0.0] and pk.S0[S_APPLIED].tolist() == [0.0, 0.0]
     idle = H.actuation_arrays(None, 2)  # the ideal profile: the identity
-    assert H.actuator_torque(idle, 0, 1e9, 3.0) == 1e9
+    assert H.actuator_torque(idle, 0, 1e9, np.full(4, 3.0), 2) == 1e9
 
 
 def test_ideal_hooks_are_the_identity_bitwise():
@@ -259,4 +260,4 @@ def test_ideal_hooks_are_the_identity_bitwise():
     H.measure(act, x, meas, 2)
     assert np.array_equal(meas, x)
     u = rng.standard_normal(100) * 1e3
-    assert all(H.actuator_torque(act, 1, v, x[3]) == v for v in u)
+    assert all(H.actuator_torque(act, 1, v, x, 2) == v for v in u)

@@ -13,7 +13,9 @@ tau_max, its no-load speed qd_max, the control period T_s and the step h:
     zero-order hold       the target is constant between control instants
     first-order lag       tau <- tau + alpha (target - tau) per step,
                           alpha = 1 - exp(-h / T_tau)  (the exact solution of
-                          T_tau dtau/dt = target - tau over one step of constant target)
+                          T_tau dtau/dt = target - tau over one step of constant target);
+                          with continuous control dtau/dt = (sat(u) - tau) / T_tau is a
+                          state of the closed loop (:func:`lag_rate`), integrated by RK4
     speed-torque line     in the direction of motion |tau| <= tau_max (1 - |qd| / qd_max)^+
     encoder               q_s = delta floor((q + n_j) / delta + 1/2), delta = 2 pi / counts
     velocity estimate     v_j = (q_s,j - q_s,j-1) / T_s,
@@ -90,6 +92,12 @@ def lag(tau, target, alpha):
     if alpha >= 1.0:
         return target
     return tau + alpha * (target - tau)
+
+
+@register_jitable
+def lag_rate(tau, target, rate):
+    """dtau/dt = (target - tau) / T_tau [N.m/s], rate = 1 / T_tau [1/s] (continuous lag)."""
+    return rate * (target - tau)
 
 
 @register_jitable

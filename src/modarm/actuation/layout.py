@@ -7,6 +7,10 @@ rows are named here (one column per joint), so a reader sees what each row is:
 * ``S`` (float64, (NS, n)) the layer's state, rows ``S_*``;
 * ``C`` (int64, (NC,)) run-wide integer settings, entries ``C_*``.
 
+With continuous control and a torque lag (``C[C_CLAG] = 1``) the lag's outputs are
+states of the continuous system: the closed-loop state becomes x = [q, qd, z, tau_lag]
+(n more entries, the last n of x; :func:`modarm.actuation.hooks.lag_initial`).
+
 and ``noise`` (float64, (count, n)): the measurement noise of every control instant,
 already scaled by each joint's standard deviation (one row per instant; a single
 zero row when there is no noise).
@@ -28,7 +32,8 @@ P_LAG = 2  # alpha = 1 - exp(-h / T_tau) per integrator step (1 = no lag)
 P_QSTEP = 3  # encoder step delta at the joint [rad] (0 = no quantisation)
 P_FILTER = 4  # beta = 1 - exp(-T_s / T_f) per control period (1 = raw difference)
 P_PERIOD = 5  # T_s [s] (the step h for continuous control)
-NP = 6
+P_RATE = 6  # 1 / T_tau [1/s] of the continuous torque lag (0 = none)
+NP = 7
 
 # --- S rows: state ------------------------------------------------------------------------------
 S_CMD = 0  # the controller's latest command u_k (tau_cmd) [N.m]
@@ -48,7 +53,8 @@ C_SUB = 2  # integrator steps per control period
 C_DELAY = 3  # 1: one-period computation delay
 C_DIFFERENCE = 4  # 1: qd by differencing the sensed q (else the true qd)
 C_NOISE = 5  # 1: add noise[j] to q at instant j
-NC = 6
+C_CLAG = 6  # 1: continuous control with a torque lag: n lag states at the end of x
+NC = 7
 
 
 @dataclass(frozen=True, eq=False)

@@ -33,6 +33,20 @@ def _period(text: str) -> float | None:
     return float(text)
 
 
+def _noise(text: str) -> float | tuple[float, ...]:
+    """``--q-noise``: one std [rad], or one per joint separated by commas (1e-4,2e-4)."""
+    parts = [p for p in text.replace(" ", "").split(",") if p]
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(
+            f"expected a std [rad] or one per joint separated by commas, got '{text}'"
+        ) from err
+    if not values:
+        raise argparse.ArgumentTypeError("expected a std [rad] or one per joint, got nothing")
+    return values[0] if len(values) == 1 and "," not in text else values
+
+
 _FIELDS: tuple[tuple[str, str, object, str], ...] = (
     ("effort_limits", "--effort-limits", _flag, "saturate at the module effort limits (on/off)"),
     ("speed_torque", "--speed-torque", _flag, "derate on the speed-torque line (on/off)"),
@@ -43,7 +57,13 @@ _FIELDS: tuple[tuple[str, str, object, str], ...] = (
     ("torque_lag", "--torque-lag", float, "first-order torque lag T_tau [s] (0 = none)"),
     ("encoder_counts", "--encoder-counts", int, "encoder counts per revolution (0 = exact)"),
     ("encoder_on_motor", "--encoder-on-motor", _flag, "encoder on the motor side (on/off)"),
-    ("q_noise", "--q-noise", float, "std of the seeded noise on q [rad]"),
+    (
+        "q_noise",
+        "--q-noise",
+        _noise,
+        "std of the seeded noise on q [rad]: one for every joint, or one per joint "
+        "separated by commas (1e-4,2e-4,...)",
+    ),
     ("velocity", "--velocity", VelocityEstimate, "qd sensed as: true or difference"),
     ("velocity_filter", "--velocity-filter", float, "filter T_f on the differenced qd [s]"),
 )

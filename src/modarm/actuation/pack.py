@@ -10,6 +10,7 @@ from modarm.actuation.joints import JointActuators
 from modarm.actuation.laws import quantise
 from modarm.actuation.layout import (
     C_ACTIVE,
+    C_CLAG,
     C_DELAY,
     C_DIFFERENCE,
     C_NOISE,
@@ -23,6 +24,7 @@ from modarm.actuation.layout import (
     P_LIMIT,
     P_PERIOD,
     P_QSTEP,
+    P_RATE,
     P_VMAX,
     S_Q,
     S_Q_PREV,
@@ -47,7 +49,8 @@ def pack(
     The sensed state starts at the true q0 (quantised) and qd0; the torque at 0.
 
     Raises:
-        ActuationConfigError: the control period is not a multiple of the step.
+        ActuationConfigError: the control period is not a multiple of the step, or the
+            per-joint noise levels are not one per joint.
     """
     n = joints.n
     sub = profile.substeps(step)
@@ -67,18 +70,18 @@ def pack(
         P[P_QSTEP] = 2.0 * math.pi / (profile.encoder_counts * ratio)
     P[P_FILTER] = 1.0 - math.exp(-ts / profile.velocity_filter) if profile.velocity_filter else 1.0
     P[P_PERIOD] = ts
+    P[P_RATE] = 1.0 / profile.torque_lag if profile.continuous_lag else 0.0
     C = np.zeros(NC, dtype=np.int64)
     C[C_ACTIVE] = 0 if profile.is_ideal else 1
     C[C_SAMPLED] = 1 if profile.control_period is not None else 0
     C[C_SUB] = sub
     C[C_DELAY] = 1 if profile.computation_delay else 0
     C[C_DIFFERENCE] = 1 if profile.velocity is VelocityEstimate.DIFFERENCE else 0
-    C[C_NOISE] = 1 if profile.q_noise > 0.0 else 0
+    sigma = profile.noise_levels(joints.names)
+    C[C_NOISE] = 1 if profile.has_noise else 0
+    C[C_CLAG] = 1 if profile.continuous_lag else 0
     count = n_steps // sub + 1
-    if profile.q_noise > 0.0:
-        noise = noise_table(seed, count, np.full(n, profile.q_noise))
-    else:
-        noise = np.zeros((1, n))
+    noise = noise_table(seed, count, np.array(sigma)) if profile.has_noise else np.zeros((1, n))
     S0 = np.zeros((NS, n))
     q0 = np.asarray(q0, dtype=float).reshape(-1)
     for i in range(n):

@@ -79,13 +79,19 @@ class ActuatorProfile:
         computation_delay: the command computed at t_k is applied from t_{k+1} (one
             control period of delay); before the first command the torque is 0.
         torque_lag: time constant T_tau [s] of the first-order lag
-            T_tau dtau/dt = sat(u) - tau (0 = none).
+            T_tau dtau/dt = sat(u) - tau (0 = none), tau(0) = 0. With a control period it
+            is the exact step of the lag for the target held over each integrator step;
+            with continuous control the lag's outputs are n more states of the closed
+            loop, x = [q, qd, z, tau], integrated with it by RK4 (not by the stiff
+            integrator, whose implicit part assumes the torque is the command).
         encoder_counts: counts per revolution of the encoder (0 = no quantisation);
             q_sensed = delta round(q / delta), delta = 2 pi / (counts * N) [rad].
         encoder_on_motor: the encoder is on the motor shaft, so its step at the joint
             is divided by the gear ratio N (False: on the output, N = 1).
         q_noise: standard deviation [rad] of the seeded Gaussian noise added to q
-            before quantisation (0 = none).
+            before quantisation (0 = none): one value for every joint, or a tuple of one
+            per joint (its length is checked against the joints when the run is packed,
+            :meth:`noise_levels`).
         velocity: how qd is sensed (:class:`VelocityEstimate`).
         velocity_filter: time constant T_f [s] of the first-order filter on the
             differenced velocity (0 = the raw difference).
@@ -101,7 +107,7 @@ class ActuatorProfile:
     torque_lag: float = 0.0
     encoder_counts: int = 0
     encoder_on_motor: bool = False
-    q_noise: float = 0.0
+    q_noise: float | tuple[float, ...] = 0.0
     velocity: VelocityEstimate = VelocityEstimate.TRUE
     velocity_filter: float = 0.0
 
@@ -113,7 +119,11 @@ class ActuatorProfile:
                 "velocity", self.velocity, ", ".join(v.value for v in VelocityEstimate)
             )
         _nonneg("torque_lag", self.torque_lag)
-        _nonneg("q_noise", self.q_noise)
+        if isinstance(self.q_noise, (int, float)):
+            _nonneg("q_noise", self.q_noise)
+        else:
+            levels = _levels(self.q_noise)
+            object.__setattr__(self, "q_noise", levels)
         _nonneg("velocity_filter", self.velocity_filter)
         if not (math.isfinite(self.effort_scale) and self.effort_scale > 0.0):
             raise ActuationConfigError("effort_scale", self.effort_scale, "a finite number > 0")
@@ -135,21 +145,53 @@ class ActuatorProfile:
             raise ActuationConfigError(
                 "control_period",
                 None,
-                "a control period > 0 [s] when the profile has a computation delay, a torque "
-                "lag, quantisation, noise or a differenced velocity (these act at control "
+                "a control period > 0 [s] when the profile has a computation delay, "
+                "quantisation, noise or a differenced velocity (these act at control "
                 f"instants; profile '{self.name.value}')",
             )
 
     @property
     def needs_sampling(self) -> bool:
-        """True if some element acts at control instants (delay, lag, sensors)."""
+        """True if some element acts at control instants only (delay, sensors)."""
         return bool(
             self.computation_delay
-            or self.torque_lag > 0.0
             or self.encoder_counts > 0
-            or self.q_noise > 0.0
+            or self.has_noise
             or self.velocity is VelocityEstimate.DIFFERENCE
         )
+
+    @property
+    def continuous_lag(self) -> bool:
+        """True if the torque lag is a state of the continuous closed loop (a lag and no
+        control period)."""
+        return self.torque_lag > 0.0 and self.control_period is None
+
+    @property
+    def has_noise(self) -> bool:
+        """True if some joint has measurement noise."""
+        if isinstance(self.q_noise, tuple):
+            return any(v > 0.0 for v in self.q_noise)
+        return self.q_noise > 0.0
+
+    def noise_levels(self, names: list[str] | tuple[str, ...]) -> tuple[float, ...]:
+        """The noise standard deviation of each joint [rad], shape (n,) for the joints
+        ``names``.
+
+        Raises:
+            ActuationConfigError: a tuple of levels whose length is not the number of
+                joints (the message lists the joints).
+        """
+        n = len(names)
+        if not isinstance(self.q_noise, tuple):
+            return (float(self.q_noise),) * n
+        if len(self.q_noise) != n:
+            raise ActuationConfigError(
+                "q_noise",
+                self.q_noise,
+                f"one std [rad] for every joint, or {n} values, one per joint in this order: "
+                + ", ".join(names),
+            )
+        return self.q_noise
 
     @property
     def is_ideal(self) -> bool:
@@ -158,6 +200,7 @@ class ActuatorProfile:
             self.effort_limits
             or self.effort_limit is not None
             or self.speed_torque
+            or self.torque_lag > 0.0
             or self.control_period is not None
         )
 
@@ -198,7 +241,23 @@ class ActuatorProfile:
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             out[f.name] = v.value if isinstance(v, enum.Enum) else v
+        if isinstance(out["q_noise"], tuple):
+            out["q_noise"] = list(out["q_noise"])
         return out
+
+
+def _levels(values: object) -> tuple[float, ...]:
+    """Per-joint noise levels as a tuple of finite floats >= 0 [rad]."""
+    allowed = "a std >= 0 [rad], or a sequence of them (one per joint)"
+    if isinstance(values, (str, bytes)):
+        raise ActuationConfigError("q_noise", values, allowed)
+    try:
+        levels = tuple(float(v) for v in values)
+    except (TypeError, ValueError) as err:
+        raise ActuationConfigError("q_noise", values, allowed) from err
+    if not levels or not all(math.isfinite(v) and v >= 0.0 for v in levels):
+        raise ActuationConfigError("q_noise", values, allowed)
+    return levels
 
 
 def _nonneg(field: str, value: float) -> None:

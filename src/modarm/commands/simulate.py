@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from modarm.actuation import options as actuation_options
+from modarm.actuation.run import profile_period
 from modarm.control import ControllerParams, GainSet, RobustModification
 from modarm.control.trajectories import (
     QuinticPointToPoint,
@@ -158,13 +159,20 @@ def run(args: argparse.Namespace) -> int:
     ckind = ControllerKind(args.controller)
     choice = ControllerChoice(ckind, None if ckind is ControllerKind.FUZZY else GainSet(args.gains))
     ctrl = build_controller(choice, case, params)
+    profile = actuation_options.profile_from_args(args)  # act (issue 13)
+    period = profile_period(profile)  # a profile's control period runs the core SAMPLED
+    if period is None and mode is ControlMode.SAMPLED:
+        period = args.control_period
+    integrator = Integrator(args.integrator)
+    if integrator is Integrator.AUTO and profile.continuous_lag:
+        integrator = Integrator.RK4  # the lag's states are not in the stiff implicit part
     plan = plan_run(  # issue 16: the step (and integrator) from the robot's stability estimate
         robot.plant,
         ctrl,
         args.duration,
         step=args.step,
-        integrator=Integrator(args.integrator),
-        control_period=args.control_period if mode is ControlMode.SAMPLED else None,
+        integrator=integrator,
+        control_period=period,
         budget=args.budget,
     )
     from modarm.util import validate
@@ -181,7 +189,6 @@ def run(args: argparse.Namespace) -> int:
         progress=False if args.quiet else None,
     )
     validate.check_run_fits(cfg.duration, cfg.step, n, record_every=cfg.record_steps)
-    profile = actuation_options.profile_from_args(args)  # act (issue 13)
     res, err = run_case(case, choice, cfg, params, controller=ctrl, actuation=profile)
     if res is None:
         raise ModarmError(f"{args.file}: {err}")
@@ -198,19 +205,24 @@ def run(args: argparse.Namespace) -> int:
 
 def summary(metrics: dict, joint_names: list[str], duration: float) -> str:
     """The printed table: per joint max |e| and RMS e over the error window [rad], |e| at
-    the check times [rad], peak |tau| [N.m]; names the window and says when it was adapted."""
+    the check times [rad], the peak |tau_cmd| of the controller's command and the peak
+    |tau| the drives apply [N.m] (equal under the ideal profile); names the window and
+    says when it was adapted."""
     lo, hi = metrics["window"]
     lines = [f"error window [{lo:g}, {hi:g}] s ({metrics.get('window_steps', 0)} steps)"]
     if duration < 20.0:
         lines[0] += f": adapted to the {duration:g} s run (the paper's window is [5, 20] s)"
     at = metrics.get("abs_e_at", {})
-    head = f"  {'joint':<16} {'max|e| [rad]':>13} {'rms e [rad]':>12} {'peak|tau| [N.m]':>16}"
+    applied = metrics.get("peak_tau_applied", metrics["peak_tau"])  # act (issue 13)
+    head = f"  {'joint':<16} {'max|e| [rad]':>13} {'rms e [rad]':>12}"
+    head += f" {'peak|tau_cmd| [N.m]':>20} {'peak|tau| applied [N.m]':>24}"
     head += "".join(f" {'|e|@' + k + 's [rad]':>15}" for k in at)
     lines.append(head)
     for j, name in enumerate(joint_names):
         mx = metrics["max_abs_e"][j] if metrics["max_abs_e"] else float("nan")
         rms = metrics["rms_e"][j] if metrics["rms_e"] else float("nan")
-        row = f"  {name:<16} {mx:13.4g} {rms:12.4g} {metrics['peak_tau'][j]:16.4g}"
+        row = f"  {name:<16} {mx:13.4g} {rms:12.4g}"
+        row += f" {metrics['peak_tau'][j]:20.4g} {applied[j]:24.4g}"
         row += "".join(f" {v[j]:15.4g}" for v in at.values())
         lines.append(row)
     return "\n".join(lines)

@@ -28,7 +28,7 @@ from typing import NamedTuple
 
 from numba.extending import register_jitable
 
-from modarm.actuation.hooks import actuator_torque, measure
+from modarm.actuation.hooks import actuator_rates, actuator_torque, measure
 from modarm.control.law import ct_acceleration, joint_law, pd_law, sgn
 from modarm.sim.plant_eval import forward_dynamics, inverse_dynamics
 
@@ -106,7 +106,7 @@ def applied_torque(plant, act, u, y, tau):
     b, c = plant.damping, plant.coulomb
     for i in range(n):
         qd = y[n + i]
-        tau[i] = actuator_torque(act, i, u[i], qd) - (b[i] * qd + c[i] * sgn(qd))
+        tau[i] = actuator_torque(act, i, u[i], y, n) - (b[i] * qd + c[i] * sgn(qd))
 
 
 @register_jitable
@@ -154,6 +154,7 @@ def derivative(plant, ct, w, ref, y, dy):
     n = plant.n
     sense(plant, w.act, y, w.meas)
     controller_command(ct, plant, ref, w.meas, y, w.u, dy, w.acmd)
+    actuator_rates(w.act, w.u, y, dy, n)  # act (issue 13): continuous torque-lag states
     applied_torque(plant, w.act, w.u, y, w.tau)
     forward_dynamics(plant, y, w.tau, dy)
     for i in range(n):

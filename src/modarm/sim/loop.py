@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from modarm.actuation.hooks import Actuation, actuation_arrays
+from modarm.actuation.hooks import Actuation, actuation_arrays, lag_initial
 from modarm.control.baselines import ComputedTorqueController, PDController
 from modarm.control.decentralized import DecentralizedController
 from modarm.control.params import ControllerParams
@@ -182,6 +182,7 @@ def prepare(
     ns = 2 * n + controller.state_size
     if x0.shape != (ns,):
         raise DimensionError("x0 = [q0, qd0, z0]", (ns,), x0.shape)
+    x0 = np.concatenate((x0, lag_initial(actuation)))  # act (issue 13): continuous lag states
     compiled = config.backend is Backend.FAST
     cp = None
     if compiled:
@@ -229,9 +230,15 @@ def prepare(
         np.zeros(n),
         np.array(checks, dtype=np.int64),
         np.full(len(checks) * n, np.nan),
+        np.zeros(n),
     )
     if lists:
-        met = Metrics(*([float(v) for v in a] for a in met[:4]), checks, list(met.abs_e_at))
+        met = Metrics(
+            *([float(v) for v in a] for a in met[:4]),
+            checks,
+            list(met.abs_e_at),
+            [0.0] * n,
+        )
     return Prepared(
         pl,
         controller_tables(controller, lists=lists),
@@ -336,7 +343,8 @@ def loop_metrics(met: Metrics, window: tuple[float, float], n: int) -> dict:
 
     Keys: ``window`` [s], per joint ``max_abs_e`` and ``rms_e`` over the window [rad]
     (None if the window holds no step), ``abs_e_at`` {t: |e(t)|} at the steps nearest the
-    check times inside the run, ``peak_tau`` max |u| over the run [N.m], and
+    check times inside the run, ``peak_tau`` max |u| over the run [N.m] (the command),
+    ``peak_tau_applied`` max |tau| the drives apply (:mod:`modarm.actuation`) [N.m], and
     ``window_steps``.
     """
     count = float(met.count[0])
@@ -353,6 +361,7 @@ def loop_metrics(met: Metrics, window: tuple[float, float], n: int) -> dict:
             at[f"{tc:g}"] = vals
     out["abs_e_at"] = at
     out["peak_tau"] = [float(v) for v in met.peak_u]
+    out["peak_tau_applied"] = [float(v) for v in met.peak_tau]
     return out
 
 

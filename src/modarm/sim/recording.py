@@ -39,9 +39,11 @@ class Metrics(NamedTuple):
         max_abs_e: (n,) max |q_i - y_ir| over the window [rad].
         sum_sq_e: (n,) sum of e_i^2 over the window [rad^2].
         count: (1,) number of window steps.
-        peak_u: (n,) max |u_i| over the run [N.m].
+        peak_u: (n,) max |u_i| over the run [N.m] (the command).
         check_steps: (C,) steps nearest the check times (-1 = after the run).
         abs_e_at: (C n,) |e_i| at those steps, row-major (c, i) [rad].
+        peak_tau: (n,) max |tau_i| over the run [N.m]: the torque the drives apply
+            (:func:`modarm.actuation.hooks.actuator_torque`; = peak_u for the ideal profile).
     """
 
     max_abs_e: object
@@ -50,6 +52,7 @@ class Metrics(NamedTuple):
     peak_u: object
     check_steps: object
     abs_e_at: object
+    peak_tau: object
 
 
 class LoopOptions(NamedTuple):
@@ -82,7 +85,13 @@ def observe(k, w, ref, n, opt, rec, met):
     """Metrics and record of step k from the run's buffers w (see the module docstring)."""
     x, u = w.x, w.u
     inside = opt.window_lo <= k <= opt.window_hi
-    max_abs_e, sum_sq_e, peak_u = met.max_abs_e, met.sum_sq_e, met.peak_u
+    max_abs_e, sum_sq_e, peak_u, peak_tau, act = (
+        met.max_abs_e,
+        met.sum_sq_e,
+        met.peak_u,
+        met.peak_tau,
+        w.act,
+    )
     for i in range(n):
         e = x[i] - ref[i]
         ae = abs(e)
@@ -93,6 +102,9 @@ def observe(k, w, ref, n, opt, rec, met):
         au = abs(u[i])
         if au > peak_u[i]:
             peak_u[i] = au
+        at = abs(actuator_torque(act, i, u[i], x, n))
+        if at > peak_tau[i]:
+            peak_tau[i] = at
     if inside:
         met.count[0] += 1.0
     checks = met.check_steps
@@ -111,12 +123,12 @@ def observe(k, w, ref, n, opt, rec, met):
             rq[r, i] = x[i]
             rqd[r, i] = x[n + i]
             ru[r, i] = u[i]
-            rt[r, i] = actuator_torque(w.act, i, u[i], x[n + i])
+            rt[r, i] = actuator_torque(act, i, u[i], x, n)
             rqs[r, i] = meas[i]
             rqds[r, i] = meas[n + i]
     ze = opt.z_every
     if k % ze == 0 or last:
         r = (k + ze - 1) // ze
         rz = rec.z
-        for j in range(len(x) - 2 * n):
+        for j in range(rz.shape[1]):  # z only (a continuous torque lag adds states after it)
             rz[r, j] = x[2 * n + j]
