@@ -54,3 +54,31 @@ def test_tiny_study_rules_and_files(tmp_path):
     assert len(data["cells"]) == len(res.cells)
     text = (tmp_path / "robustness.md").read_text()
     assert "| paper_a | fuzzy | hebi |" in text and "hold and one-period computation delay" in text
+
+
+def test_steps_are_planned_per_assembly_and_divide_the_control_period():
+    """The study's steps come from the stability estimate: on the HEBI kit the continuous
+    fuzzy runs take the stiff integrator (RK4's bound is far below 5e-5 s there), and a
+    sampled run's step divides its control period and keeps the plant accurate,
+    |lambda_plant| h <= PLANT_ACCURACY = 1 (lambda_plant = 2.785 / h_max)."""
+    from modarm.actuation.profile import get_profile
+    from modarm.actuation.robustness import StudyController, _case, build
+    from modarm.actuation.run import PLANT_ACCURACY, plan_actuated
+    from modarm.sim.config import Integrator
+    from modarm.sim.stability import RK4_REAL_LIMIT
+
+    case = _case("hebi_A-2084-01")
+    fuzzy = build(StudyController.FUZZY, case)
+    cont = plan_actuated(case.robot.plant, fuzzy, get_profile("ideal"), 1.0)
+    assert cont.integrator is Integrator.STIFF and cont.rk4_step_max < 1e-6
+    for name in ("hebi", "industrial"):
+        prof = get_profile(name)
+        plan = plan_actuated(case.robot.plant, fuzzy, prof, 1.0)
+        ratio = prof.control_period / plan.step
+        assert abs(ratio - round(ratio)) < 1e-9 and plan.integrator is Integrator.RK4
+        lam = RK4_REAL_LIMIT / plan.estimate.plant_rk4_step
+        assert lam * plan.step <= PLANT_ACCURACY
+        assert lam * prof.control_period / (round(ratio) - 1) > PLANT_ACCURACY  # the largest
+    paper = paper_case("paper_a")
+    plan = plan_actuated(paper.robot.plant, build(StudyController.FUZZY, paper), None, 1.0)
+    assert (plan.step, plan.integrator) == (5e-5, Integrator.RK4)  # the paper's step
