@@ -104,12 +104,13 @@ class StepPlan:
 
     def summary(self) -> str:
         """One line: step, integrator, bound."""
-        how = "auto" if self.automatic else "given"
-        return (
-            f"step h = {self.step:.3g} s ({how}), integrator {self.integrator.value}; "
+        parts = (
+            f"step h = {self.step:.3g} s ({'auto' if self.automatic else 'given'}), "
+            f"integrator {self.integrator.value}",
             f"|lambda|_max = {self.lambda_max:.3g} 1/s, RK4 bound h < {self.rk4_step_max:.3g} s, "
-            f"estimated wall time {self.wall_time_estimate:.3g} s"
+            f"estimated wall time {self.wall_time_estimate:.3g} s",
         )
+        return "; ".join(parts)
 
     def to_dict(self) -> dict:
         return {
