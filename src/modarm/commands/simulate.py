@@ -3,29 +3,19 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
-
-import numpy as np
 
 from modarm.actuation import options as actuation_options
 from modarm.actuation.run import profile_period
 from modarm.control import ControllerParams, GainSet, RobustModification
-from modarm.control.trajectories import (
-    QuinticPointToPoint,
-    ReferenceKind,
-    paper_reference_a,
-    paper_reference_b,
-)
-from modarm.errors import ModarmError, TrajectoryError
+from modarm.control.trajectories import ReferenceKind
+from modarm.errors import ModarmError
 from modarm.sim import Backend, ControlMode, SimulationConfig
 from modarm.sim.config import DEFAULT_RECORD_RATE, DEFAULT_STATE_RECORD_RATE, Integrator
 from modarm.sim.experiments import (
-    PAPER_Q0,
-    Case,
     ControllerChoice,
     ControllerKind,
     build_controller,
-    default_case,
+    robot_case,
     run_case,
 )
 from modarm.sim.step_plan import WALL_BUDGET_S, plan_run, step_argument
@@ -128,28 +118,9 @@ def run(args: argparse.Namespace) -> int:
 
     robot = load_target(args.file)
     _check_numbers(args, robot.plant.n)
-    case = default_case(robot)
     kind = ReferenceKind(args.trajectory) if args.trajectory else None
-    stem = Path(args.file).stem
-    if kind is None and stem in ("paper_a", "paper_b"):
-        kind = ReferenceKind(stem)
+    case = robot_case(robot, kind, args.duration, args.q0, source=args.file)
     n = robot.plant.n
-    if kind in (ReferenceKind.PAPER_A, ReferenceKind.PAPER_B):
-        if n != 2:
-            raise TrajectoryError(f"{args.file}: the paper references need 2 joints, not {n}")
-        ref = paper_reference_a() if kind is ReferenceKind.PAPER_A else paper_reference_b()
-        case = Case(case.name, robot, ref, np.array(PAPER_Q0), np.zeros(2))
-    elif kind is ReferenceKind.QUINTIC:
-        # rest-to-rest from the default reference's start half-way to its upper envelope
-        # (inside the joint limits), in half the run
-        y0 = case.reference.evaluate(0.0)[0]
-        y1 = 0.5 * (y0 + case.reference.bounds()[1])
-        ref = QuinticPointToPoint(y0, y1, max(args.duration / 2, 0.1))
-        case = Case(case.name, robot, ref, case.q0, case.qd0)
-    if args.q0 is not None:
-        if len(args.q0) != n:
-            raise TrajectoryError(f"--q0 needs {n} values for {args.file}, got {len(args.q0)}")
-        case = Case(case.name, robot, case.reference, np.array(args.q0), case.qd0)
     gains = {"k": tuple(args.k)} if args.k else {}
     gains |= {"rho": args.rho} if args.rho is not None else {}
     params = ControllerParams(

@@ -4,6 +4,7 @@
   q(0) = [2, 2], qd(0) = 0.
 * :func:`default_case`: any robot with :func:`~modarm.control.trajectories.default_reference`
   and q(0) = y_r(0) + 0.1 rad (clipped to the limits), qd(0) = 0.
+* :func:`robot_case`: the case ``modarm simulate`` runs (a named reference on any robot).
 * :func:`build_controller` / :data:`COMPARISON`: the fuzzy controller and the four
   baselines (PD and computed torque, each with the paper's and the fair gains),
   all from the same :class:`~modarm.control.ControllerParams`.
@@ -12,6 +13,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -26,12 +28,14 @@ from modarm.control import (
     baseline_gains,
 )
 from modarm.control.trajectories import (
+    QuinticPointToPoint,
+    ReferenceKind,
     Trajectory,
     default_reference,
     paper_reference_a,
     paper_reference_b,
 )
-from modarm.errors import ControllerConfigError, SimulationDivergedError
+from modarm.errors import ControllerConfigError, SimulationDivergedError, TrajectoryError
 from modarm.plant.joint_limits import joint_limits
 from modarm.results.result import SimulationResult
 from modarm.sim.config import SimulationConfig
@@ -95,6 +99,50 @@ def default_case(robot, name: str | None = None, offset: float = 0.1) -> Case:
     ref = default_reference(lim.lower, lim.upper)
     q0 = np.clip(ref.evaluate(0.0)[0] + offset, lim.lower, lim.upper)
     return Case(name or robot.name, robot, ref, q0, np.zeros(plant.n))
+
+
+def robot_case(
+    robot,
+    reference: ReferenceKind | None = None,
+    duration: float = 20.0,
+    q0: object | None = None,
+    *,
+    source: str | None = None,
+) -> Case:
+    """The case of ``modarm simulate``: ``robot`` on the named ``reference``.
+
+    None: the paper's reference for the paper assemblies (a robot whose source file is
+    ``paper_a`` / ``paper_b``), else :func:`default_case`. PAPER_A / PAPER_B: the paper's
+    reference and q(0) = [2, 2] (2 joints only). QUINTIC: rest to rest in half the run
+    (at least 0.1 s) from the default reference's start half-way to its upper envelope
+    (inside the joint limits). ``q0`` [rad] (n,) replaces q(0). ``source`` names the robot
+    in error messages (default: its name).
+
+    Raises:
+        TrajectoryError: a paper reference on a robot without 2 joints, or a q0 of the wrong
+            length.
+    """
+    case = default_case(robot)
+    what = source or robot.name
+    n = robot.plant.n
+    stem = Path(source).stem if source else None
+    if reference is None and stem in ("paper_a", "paper_b"):
+        reference = ReferenceKind(stem)
+    if reference in (ReferenceKind.PAPER_A, ReferenceKind.PAPER_B):
+        if n != 2:
+            raise TrajectoryError(f"{what}: the paper references need 2 joints, not {n}")
+        ref = paper_reference_a() if reference is ReferenceKind.PAPER_A else paper_reference_b()
+        case = Case(case.name, robot, ref, np.array(PAPER_Q0), np.zeros(2))
+    elif reference is ReferenceKind.QUINTIC:
+        y0 = case.reference.evaluate(0.0)[0]
+        y1 = 0.5 * (y0 + case.reference.bounds()[1])
+        ref = QuinticPointToPoint(y0, y1, max(duration / 2, 0.1))
+        case = Case(case.name, robot, ref, case.q0, case.qd0)
+    if q0 is not None:
+        if len(q0) != n:
+            raise TrajectoryError(f"--q0 needs {n} values for {what}, got {len(q0)}")
+        case = Case(case.name, robot, case.reference, np.array(q0, dtype=float), case.qd0)
+    return case
 
 
 def build_controller(
