@@ -37,16 +37,19 @@ from modarm.hinf import hinf_check
 from modarm.hinf.run import check_config
 from modarm.results import plots
 from modarm.sim import BASELINE_STEP, Backend, SimulationConfig
-from modarm.sim.config import Integrator
 from modarm.sim.experiments import (
     COMPARISON,
     ControllerKind,
-    build_controller,
     paper_case,
-    run_case,
 )
-from modarm.sim.reproduction import band_tasks, paper_band_run, run_band, table_markdown
-from modarm.sim.step_plan import plan_run
+from modarm.sim.reproduction import (
+    auto_step,
+    band_tasks,
+    paper_band_run,
+    run_band,
+    run_comparison,
+    table_markdown,
+)
 from modarm.util.atomic import write_atomic
 from modarm.util.parallel import map_tasks
 
@@ -116,13 +119,9 @@ def run_one(
     name: str, index: int, out: str, cfg: SimulationConfig, cfg_base: SimulationConfig
 ) -> tuple[dict | None, bool, str]:
     """One (configuration, controller) run with its files; returns (row, failed, log)."""
-    case = paper_case(name)
-    choice = COMPARISON[index]
     d = Path(out) / name
-    ctrl = build_controller(choice, case)
-    run_cfg = cfg if choice.kind is ControllerKind.FUZZY else cfg_base
     start = time.perf_counter()
-    res, error = run_case(case, choice, run_cfg, controller=ctrl)
+    _, choice, ctrl, res, error = run_comparison(name, index, cfg, cfg_base)
     status = "ok" if error is None else f"diverged: {error}"
     failed = error is not None and choice.kind is ControllerKind.FUZZY
     log = [f"{name} {choice.label}: {status} ({time.perf_counter() - start:.1f} s wall)"]
@@ -146,29 +145,12 @@ def _band_one(name, div, kind, width, duration, step, backend):
     return run, f"{name} band h/{div} {kind.value} x{width:g}: {run.status}"
 
 
-def _auto_step(configs, duration: float) -> float:
-    """The automatic step of the fuzzy runs: the smallest over ``configs`` (announced)."""
-    steps = []
-    for name in configs:
-        case = paper_case(name)
-        ctrl = build_controller(COMPARISON[0], case)
-        plan = plan_run(
-            case.robot.plant,
-            ctrl,
-            duration,
-            integrator=Integrator.RK4,
-            announce=lambda m, name=name: print(f"{name}: {m}"),
-        )
-        steps.append(plan.step)
-    return min(steps)
-
-
 def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     backend = Backend(args.backend)
     if args.step is None:  # issue 16: the largest step every configuration allows (5e-5 s)
-        args.step = _auto_step(args.configs, args.duration)
+        args.step = auto_step(args.configs, args.duration)
     cfg = check_config(ControllerParams(), args.duration, backend, args.step)
     cfg_base = SimulationConfig(duration=args.duration, step=args.baseline_step)
     n_choices = 1 if args.fuzzy_only else len(COMPARISON)

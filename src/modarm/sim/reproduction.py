@@ -21,7 +21,13 @@ from modarm.control import ControllerParams, FuzzyConfig
 from modarm.fuzzy import MembershipKind
 from modarm.results.result import CHECK_TIMES, WINDOW
 from modarm.sim import Backend, SimulationConfig
-from modarm.sim.experiments import COMPARISON, paper_case, run_case
+from modarm.sim.experiments import (
+    COMPARISON,
+    ControllerKind,
+    build_controller,
+    paper_case,
+    run_case,
+)
 
 STEP_DIVISORS = (1, 2, 4)
 """The band's steps: h, h/2, h/4."""
@@ -58,6 +64,44 @@ class BandRun:
             "max_abs_e": None if self.max_abs_e is None else list(self.max_abs_e),
             "status": self.status,
         }
+
+
+def auto_step(configs, duration: float, announce=print) -> float:
+    """The automatic RK4 step of the fuzzy runs: the smallest
+    :func:`~modarm.sim.step_plan.plan_run` step over the paper configurations ``configs``
+    (each plan announced through ``announce``, prefixed with its configuration)."""
+    from modarm.sim.config import Integrator
+    from modarm.sim.step_plan import plan_run
+
+    steps = []
+    for name in configs:
+        case = _paper_case(name)
+        ctrl = build_controller(COMPARISON[0], case)
+        plan = plan_run(
+            case.robot.plant,
+            ctrl,
+            duration,
+            integrator=Integrator.RK4,
+            announce=lambda m, name=name: announce(f"{name}: {m}"),
+        )
+        steps.append(plan.step)
+    return min(steps)
+
+
+def run_comparison(config: str, index: int, cfg: SimulationConfig, cfg_base: SimulationConfig):
+    """Controller ``COMPARISON[index]`` on the paper configuration ``config``: the fuzzy
+    controller with ``cfg``, the baselines with ``cfg_base``.
+
+    Returns:
+        (case, choice, controller, result, error): ``result`` the run (a partial one when it
+        diverged, None if nothing was recorded), ``error`` the divergence text or None.
+    """
+    case = paper_case(config)
+    choice = COMPARISON[index]
+    ctrl = build_controller(choice, case)
+    run_cfg = cfg if choice.kind is ControllerKind.FUZZY else cfg_base
+    res, error = run_case(case, choice, run_cfg, controller=ctrl)
+    return case, choice, ctrl, res, error
 
 
 def variant_params(kind: MembershipKind, width: float) -> ControllerParams:
