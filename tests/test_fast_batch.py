@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -91,3 +93,23 @@ def test_an_actuation_profile_passes_through_a_batch(robot):
     np.testing.assert_array_equal(same[1].tau, res[0].tau)
     with pytest.raises(DimensionError, match="actuation"):
         run_batch(plant, ctrls, x0, cfg, actuation=[module])
+
+
+def test_each_run_of_a_batch_may_have_its_own_seed(robot):
+    from modarm.actuation import get_profile
+
+    plant = robot.plant
+    ctrls = [DecentralizedController(paper_reference_a()) for _ in range(3)]
+    x0 = np.stack([np.concatenate(([2.0, 2.0], [0.0, 0.0], c.initial_state())) for c in ctrls])
+    cfg = SimulationConfig(duration=0.02, progress=False, seed=0)
+    noisy = get_profile("industrial", q_noise=1e-4)
+    res = run_batch(plant, ctrls, x0, cfg, actuation=noisy, seeds=[1, 2, 1], num_threads=2)
+    for i, seed in enumerate((1, 2, 1)):
+        single = simulate(plant, ctrls[i], x0[i, :2], x0[i, 2:4], replace(cfg, seed=seed),
+                          actuation=noisy)  # fmt: skip
+        np.testing.assert_array_equal(res[i].q_sensed, single.q_sensed)
+        assert res[i].record["seed"] == seed
+    np.testing.assert_array_equal(res[0].q_sensed, res[2].q_sensed)  # same seed, same noise
+    assert not np.array_equal(res[0].q_sensed, res[1].q_sensed)
+    with pytest.raises(DimensionError, match="seeds"):
+        run_batch(plant, ctrls, x0, cfg, seeds=[1])

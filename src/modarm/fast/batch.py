@@ -66,6 +66,7 @@ def run_batch(
     *,
     num_threads: int = 1,
     actuation: object | Sequence[object | None] | None = None,
+    seeds: Sequence[int] | None = None,
     robot: object | None = None,
 ) -> BatchResult:
     """Run ``controllers[b]`` from ``x0[b]`` on ``plant`` for every b.
@@ -78,10 +79,13 @@ def run_batch(
         num_threads: threads running the compiled loop side by side.
         actuation: the actuator / sensor profile (:mod:`modarm.actuation`) of every run,
             or one per run (a sequence of B profiles or None); None: ideal.
+        seeds: run b's seed (its sensor noise, :attr:`SimulationConfig.seed`); None: the
+            config's seed for every run.
         robot: for the records (as :func:`~modarm.sim.simulate`).
 
     Raises:
-        DimensionError: ``x0`` or ``actuation`` does not have one entry per controller.
+        DimensionError: ``x0``, ``actuation`` or ``seeds`` does not have one entry per
+            controller.
     """
     x0 = np.asarray(x0, dtype=float)
     count = len(controllers)
@@ -94,6 +98,9 @@ def run_batch(
     else:
         profiles = (actuation,) * count
     quiet = replace(config, progress=False)
+    if seeds is not None and len(seeds) != count:
+        raise DimensionError("seeds", (count,), (len(seeds),))
+    configs = [quiet] * count if seeds is None else [replace(quiet, seed=int(s)) for s in seeds]
     n = plant.n
 
     def one(b: int) -> tuple[SimulationResult | None, SimulationDivergedError | None]:
@@ -104,7 +111,7 @@ def run_batch(
                 controllers[b],
                 x[:n],
                 x[n : 2 * n],
-                quiet,
+                configs[b],
                 z0=x[2 * n :],
                 robot=robot,
                 extra={"batch_index": b},
