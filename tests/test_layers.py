@@ -94,3 +94,19 @@ def test_an_upward_import_is_caught():
         "modarm.plant.plant -> modarm.sim.loop",
         "modarm.control.law -> modarm.decomposition.verify",
     ]
+
+
+def test_the_cli_lists_every_command_by_plain_import():
+    """No discovery: every public module of modarm.commands is in cli.COMMANDS, in help
+    order, and the import graph sees cli import each of them."""
+    from modarm import cli
+
+    modules = _modules()
+    public = sorted(
+        m.split(".")[-1]
+        for m in modules
+        if m.startswith("modarm.commands.") and m.count(".") == 2 and "._" not in m
+    )
+    assert [mod.__name__.split(".")[-1] for mod in cli.COMMANDS] == public
+    imported = _imports("modarm.cli", modules["modarm.cli"], modules)
+    assert imported >= {f"modarm.commands.{n}" for n in public}

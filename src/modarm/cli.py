@@ -2,39 +2,44 @@
 
 Each sub-command lives in its own module under :mod:`modarm.commands` and
 exposes ``NAME`` (the sub-command), ``HELP`` (one line), ``add_arguments(parser)``
-and ``run(args) -> int`` (the exit code). Sub-commands are discovered, so adding
-one is adding a file.
+and ``run(args) -> int`` (the exit code). :data:`COMMANDS` lists them by plain imports
+(no discovery: the import graph shows what the CLI reaches); adding one is adding a
+module and its line there.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 import os
-import pkgutil
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from modarm import __version__, commands
+from modarm import __version__
+from modarm.commands import (
+    assemble,
+    importer,
+    modules,
+    reproduce,
+    simulate,
+    studio,
+    study,
+    sweep,
+    verify,
+    view,
+)
 from modarm.errors import ModarmError
 
-
-def _command_modules() -> list:
-    mods = []
-    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda i: i.name):
-        if info.name.startswith("_"):
-            continue
-        mods.append(importlib.import_module(f"modarm.commands.{info.name}"))
-    return mods
+COMMANDS = (assemble, importer, modules, reproduce, simulate, studio, study, sweep, verify, view)
+"""The sub-command modules, in help order."""
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with every discovered sub-command."""
+    """The argument parser with every sub-command of :data:`COMMANDS`."""
     parser = argparse.ArgumentParser(prog="modarm", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"modarm {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for mod in _command_modules():
+    for mod in COMMANDS:
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
         mod.add_arguments(p)
         p.set_defaults(_run=mod.run)

@@ -8,22 +8,19 @@ and ``run(args) -> int``.
 from __future__ import annotations
 
 import argparse
-import importlib
+
+from modarm.commands._import import cobra, hrdf
 
 NAME = "import"
 HELP = "import a module set (CoBRA/Timor JSON, HEBI HRDF) as a modarm module library"
 
 #: The format front-ends, one module each (add a line to add a format).
-FRONTENDS = (
-    "modarm.importers.cobra_command",
-    "modarm.importers.hrdf_command",
-)
+FRONTENDS = (cobra, hrdf)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     sub = parser.add_subparsers(dest="format", required=True, metavar="FORMAT")
-    for path in FRONTENDS:
-        mod = importlib.import_module(path)
+    for mod in FRONTENDS:
         p = sub.add_parser(mod.FORMAT, help=mod.HELP, description=mod.HELP)
         mod.add_arguments(p)
         p.set_defaults(_import_run=mod.run)
