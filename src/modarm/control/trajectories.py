@@ -10,6 +10,12 @@ Every trajectory maps t [s] to ``(y, yd, ydd)``, three arrays of shape (n,)
   held at q1.
 * :func:`default_reference`: a sum of sines for any assembly that stays inside its
   joint limits.
+
+The closed forms are written once, as scalar kernels (:func:`sines_row`,
+:func:`quintic_row`, dispatched by :func:`reference_row` on a :class:`ReferenceTable`):
+``evaluate`` and ``sample`` call them in plain Python, and the simulation driver
+(:mod:`modarm.sim.driver`) compiles them in and evaluates the reference inside the loop
+(numba ``register_jitable``; flat arrays or lists, element-wise indexing only).
 """
 
 from __future__ import annotations
@@ -18,10 +24,109 @@ import abc
 import enum
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
+from numba.extending import register_jitable
 
 from modarm.errors import TrajectoryError
+
+# kinds of ReferenceTable: no kernel (rows sampled in Python by ``Trajectory.sample``),
+# sum of sines (:func:`sines_row`), rest-to-rest quintic (:func:`quintic_row`)
+REF_GIVEN, REF_SINES, REF_QUINTIC = 0, 1, 2
+
+
+class ReferenceTable(NamedTuple):
+    """The parameters of a closed-form reference for the kernels (numba typed).
+
+    Attributes:
+        kind: REF_SINES, REF_QUINTIC or REF_GIVEN.
+        terms: K, sine terms per joint (sum of sines; 0 otherwise).
+        amplitudes, omegas, phases: a_jk [rad], w_jk [rad/s], phi_jk [rad], flat (n K,),
+            row-major (j, k) (sum of sines; empty otherwise).
+        start: o_j [rad] (sum of sines) or q0_j [rad] (quintic), (n,).
+        end: q1_j [rad] (quintic; empty otherwise), (n,).
+        duration: T [s] (quintic; 0 otherwise).
+    """
+
+    kind: int
+    terms: int
+    amplitudes: object
+    omegas: object
+    phases: object
+    start: object
+    end: object
+    duration: float
+
+
+def given_table(n: int, *, lists: bool = False) -> ReferenceTable:
+    """The :class:`ReferenceTable` of a reference sampled in Python (REF_GIVEN)."""
+    if lists:
+        return ReferenceTable(REF_GIVEN, 0, [], [], [], [0.0] * n, [], 0.0)
+    e = np.zeros(0)
+    return ReferenceTable(REF_GIVEN, 0, e, e, e, np.zeros(n), e, 0.0)
+
+
+def listed_table(rt: ReferenceTable) -> ReferenceTable:
+    """``rt`` with Python lists (the plain path)."""
+    return ReferenceTable(
+        rt.kind, rt.terms, *([float(v) for v in a] for a in rt[2:7]), float(rt.duration)
+    )
+
+
+@register_jitable
+def sines_row(rt, t, out):
+    """out[0:3n] = [y, yd, ydd] at t [s] of y_j = o_j + sum_k a_jk sin(w_jk t + phi_jk)."""
+    a, w, ph, off = rt.amplitudes, rt.omegas, rt.phases, rt.start
+    n = len(off)
+    nk = rt.terms
+    for j in range(n):
+        y = off[j]
+        yd = 0.0
+        ydd = 0.0
+        for k in range(nk):
+            jk = j * nk + k
+            wk = w[jk]
+            arg = wk * t + ph[jk]
+            sv = a[jk] * math.sin(arg)
+            y += sv
+            yd += a[jk] * wk * math.cos(arg)
+            ydd -= sv * wk * wk
+        out[j] = y
+        out[n + j] = yd
+        out[2 * n + j] = ydd
+
+
+@register_jitable
+def quintic_row(rt, t, out):
+    """out[0:3n] = [y, yd, ydd] at t [s] of y = q0 + (q1 - q0)(10 u^3 - 15 u^4 + 6 u^5),
+    u = t / T clipped to [0, 1] (held, zero velocity and acceleration, outside (0, T))."""
+    q0, q1, big_t = rt.start, rt.end, rt.duration
+    n = len(q0)
+    u = min(max(t / big_t, 0.0), 1.0)
+    u2 = u * u
+    u3 = u2 * u
+    pos = 10.0 * u3 - 15.0 * u3 * u + 6.0 * u3 * u2
+    vel = 0.0
+    acc = 0.0
+    if 0.0 < t < big_t:
+        vel = (30.0 * u2 - 60.0 * u3 + 30.0 * u2 * u2) / big_t
+        acc = (60.0 * u - 180.0 * u2 + 120.0 * u3) / (big_t * big_t)
+    for j in range(n):
+        d = q1[j] - q0[j]
+        out[j] = q0[j] + d * pos
+        out[n + j] = d * vel
+        out[2 * n + j] = d * acc
+
+
+@register_jitable
+def reference_row(rt, t, out):
+    """out[0:3n] = [y_r, yd_r, ydd_r] at t [s] of a closed-form reference (REF_SINES /
+    REF_QUINTIC; REF_GIVEN leaves out unchanged)."""
+    if rt.kind == REF_SINES:
+        sines_row(rt, t, out)
+    elif rt.kind == REF_QUINTIC:
+        quintic_row(rt, t, out)
 
 
 class Trajectory(abc.ABC):
@@ -40,11 +145,45 @@ class Trajectory(abc.ABC):
     def to_dict(self) -> dict:
         """JSON-serialisable description."""
 
+    def table(self, *, lists: bool = False) -> ReferenceTable | None:
+        """The :class:`ReferenceTable` of a closed-form reference (lists for the plain
+        path), or None: the simulation then samples :meth:`sample` in Python."""
+        return None
+
     def sample(self, t: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(Y, YD, YDD) at times t (N,), each shape (N, n)."""
         tt = np.asarray(t, dtype=float).reshape(-1)
         out = [self.evaluate(float(v)) for v in tt]
         return tuple(np.array([o[k] for o in out]).reshape(len(tt), self.n) for k in range(3))
+
+
+class ClosedForm(Trajectory):
+    """A trajectory with a closed-form kernel (:func:`reference_row`): ``evaluate``,
+    ``sample`` and the simulation loop all evaluate it."""
+
+    def _set_table(self, rt: ReferenceTable) -> None:
+        object.__setattr__(self, "_table", rt)
+        object.__setattr__(self, "_lists", listed_table(rt))
+
+    def table(self, *, lists: bool = False) -> ReferenceTable:
+        return self._lists if lists else self._table
+
+    def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        out = [0.0] * (3 * self.n)
+        reference_row(self._lists, float(t), out)
+        n = self.n
+        return np.array(out[:n]), np.array(out[n : 2 * n]), np.array(out[2 * n :])
+
+    def sample(self, t: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(Y, YD, YDD) at times t (N,), each shape (N, n) (the kernel per time)."""
+        n = self.n
+        tt = np.asarray(t, dtype=float).reshape(-1)
+        out = [0.0] * (3 * n)
+        rows = np.empty((tt.size, 3 * n))
+        for i, v in enumerate(tt.tolist()):
+            reference_row(self._lists, v, out)
+            rows[i] = out
+        return rows[:, :n], rows[:, n : 2 * n], rows[:, 2 * n :]
 
 
 def _mat(name: str, x: object, n: int | None = None) -> np.ndarray:
@@ -57,7 +196,7 @@ def _mat(name: str, x: object, n: int | None = None) -> np.ndarray:
 
 
 @dataclass(frozen=True, eq=False)
-class SumOfSines(Trajectory):
+class SumOfSines(ClosedForm):
     """y_j(t) = offset_j + sum_k amplitude_jk sin(omega_jk t + phase_jk).
 
     Args:
@@ -91,41 +230,20 @@ class SumOfSines(Trajectory):
         for name, v in (("amplitudes", a), ("omegas", w), ("phases", ph), ("offsets", off)):
             v.setflags(write=False)
             object.__setattr__(self, name, v)
-        terms = tuple(
-            (float(off[j]), tuple(zip(a[j].tolist(), w[j].tolist(), ph[j].tolist(), strict=True)))
-            for j in range(a.shape[0])
+        flat = (a.reshape(-1), w.reshape(-1), ph.reshape(-1))
+        rt = ReferenceTable(
+            REF_SINES,
+            int(a.shape[1]),
+            *(np.ascontiguousarray(v) for v in flat),
+            off,
+            np.zeros(0),
+            0.0,
         )
-        object.__setattr__(self, "_terms", terms)
+        self._set_table(rt)
 
     @property
     def n(self) -> int:
         return int(self.amplitudes.shape[0])
-
-    def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        # scalar math: a few terms per joint, faster than numpy on tiny arrays
-        y, yd, ydd = [], [], []
-        sin, cos = math.sin, math.cos
-        for off, terms in self._terms:
-            a0 = off
-            a1 = a2 = 0.0
-            for a, w, ph in terms:
-                arg = w * t + ph
-                sv = a * sin(arg)
-                a0 += sv
-                a1 += a * w * cos(arg)
-                a2 -= sv * w * w
-            y.append(a0)
-            yd.append(a1)
-            ydd.append(a2)
-        return np.array(y), np.array(yd), np.array(ydd)
-
-    def sample(self, t: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Vectorised (Y, YD, YDD) at times t (N,), each shape (N, n)."""
-        tt = np.asarray(t, dtype=float).reshape(-1, 1, 1)
-        arg = self.omegas * tt + self.phases
-        s = self.amplitudes * np.sin(arg)
-        c = self.amplitudes * self.omegas * np.cos(arg)
-        return self.offsets + s.sum(axis=2), c.sum(axis=2), -(s * self.omegas**2).sum(axis=2)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Guaranteed (lower, upper) envelope of y over all t, shape (n,) each."""
@@ -167,7 +285,7 @@ def paper_reference_b() -> SumOfSines:
 
 
 @dataclass(frozen=True, eq=False)
-class QuinticPointToPoint(Trajectory):
+class QuinticPointToPoint(ClosedForm):
     """Rest-to-rest quintic y(t) = q0 + (q1 - q0)(10 u^3 - 15 u^4 + 6 u^5), u = t / T.
 
     Held at q1 (zero velocity and acceleration) for t >= T and at q0 for t <= 0.
@@ -191,21 +309,13 @@ class QuinticPointToPoint(Trajectory):
             raise TrajectoryError(f"quintic: duration must be > 0 s, got {self.duration}")
         object.__setattr__(self, "q_start", a)
         object.__setattr__(self, "q_end", b)
+        e = np.zeros(0)
+        rt = ReferenceTable(REF_QUINTIC, 0, e, e, e, a, b, float(self.duration))
+        self._set_table(rt)
 
     @property
     def n(self) -> int:
         return int(self.q_start.size)
-
-    def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        big_t = self.duration
-        u = min(max(t / big_t, 0.0), 1.0)
-        d = self.q_end - self.q_start
-        pos = 10 * u**3 - 15 * u**4 + 6 * u**5
-        vel = (30 * u**2 - 60 * u**3 + 30 * u**4) / big_t
-        acc = (60 * u - 180 * u**2 + 120 * u**3) / big_t**2
-        if t <= 0.0 or t >= big_t:
-            vel = acc = 0.0
-        return self.q_start + d * pos, d * vel, d * acc
 
     def to_dict(self) -> dict:
         return {

@@ -12,6 +12,7 @@ replaced by one over every source file the driver compiles (:data:`CORE_SOURCES`
 from __future__ import annotations
 
 import contextlib
+import importlib
 import os
 from pathlib import Path
 
@@ -20,25 +21,24 @@ from numba import njit
 from modarm.fast import aba as A
 from modarm.sim.driver import run_chunk as _run_chunk
 
-_SRC = Path(__file__).resolve().parent.parent
-CORE_SOURCES = tuple(
-    _SRC / p
-    for p in (
-        "control/law.py",
-        "fuzzy/kernels.py",
-        "sim/core.py",
-        "sim/divergence.py",
-        "sim/driver.py",
-        "sim/integrators.py",
-        "sim/stiff.py",
-        "sim/plant_eval.py",
-        "sim/recording.py",
-        "fast/aba.py",
-        "actuation/hooks.py",  # act (issue 13): the layer's laws are compiled in too
-        "actuation/laws.py",
-        "actuation/layout.py",
-    )
+CORE_MODULES = (
+    "modarm.control.law",
+    "modarm.control.trajectories",
+    "modarm.fuzzy.kernels",
+    "modarm.sim.core",
+    "modarm.sim.divergence",
+    "modarm.sim.driver",
+    "modarm.sim.integrators",
+    "modarm.sim.stiff",
+    "modarm.sim.plant_eval",
+    "modarm.sim.recording",
+    "modarm.fast.aba",
+    "modarm.actuation.hooks",
+    "modarm.actuation.laws",
+    "modarm.actuation.layout",
 )
+"""Every module whose kernels the driver compiles in (imported by it)."""
+CORE_SOURCES = tuple(Path(importlib.import_module(m).__file__).resolve() for m in CORE_MODULES)
 
 
 def source_stamp() -> tuple:

@@ -22,6 +22,7 @@ from __future__ import annotations
 from numba.extending import register_jitable
 
 from modarm.actuation.hooks import after_command, at_sample, before_step
+from modarm.control.trajectories import REF_GIVEN, reference_row
 from modarm.sim.core import derivative
 from modarm.sim.divergence import check_bounds, check_finite, check_sample
 from modarm.sim.integrators import rk4_plant_step, step
@@ -54,8 +55,26 @@ def sample(plant, ct, w, ref, k):
 
 
 @register_jitable
-def run_chunk(plant, ct, w, R, k0, m, opt, rec, met):
-    """Steps k0 .. k0 + m - 1 with the reference rows R (3 m + 1 rows, see integrators).
+def fill_reference(rt, k0, m, h, R):
+    """The reference rows of steps k0 .. k0 + m - 1 into R from the closed form ``rt``:
+    row 3 kk at t_k = k h, 3 kk + 1 at k h + h/2, 3 kk + 2 and 3 kk + 3 at (k + 1) h
+    (the grid of :func:`modarm.sim.loop.step_grid`; the time is k h, never accumulated)."""
+    reference_row(rt, k0 * h, R[0])
+    for kk in range(m):
+        k = k0 + kk
+        reference_row(rt, k * h + 0.5 * h, R[3 * kk + 1])
+        nxt = R[3 * kk + 3]
+        reference_row(rt, (k + 1) * h, nxt)
+        end = R[3 * kk + 2]
+        for j in range(len(end)):
+            end[j] = nxt[j]
+
+
+@register_jitable
+def run_chunk(plant, ct, w, R, rt, k0, m, opt, rec, met):
+    """Steps k0 .. k0 + m - 1 with the reference rows R (3 m + 1 rows, see integrators),
+    computed here from the closed form ``rt`` (:class:`~modarm.control.trajectories.ReferenceTable`)
+    unless it is REF_GIVEN (R filled by the caller).
 
     Returns:
         (steps completed, status): status 0, or the code of :mod:`modarm.sim.divergence`
@@ -64,6 +83,8 @@ def run_chunk(plant, ct, w, R, k0, m, opt, rec, met):
     n = plant.n
     ns = len(w.x)
     h = opt.h
+    if rt.kind != REF_GIVEN:
+        fill_reference(rt, k0, m, h, R)
     if k0 == 0 and opt.sampled == 0:
         evaluate(plant, ct, w, R[0])
         observe(0, w, R[0], n, opt, rec, met)

@@ -25,6 +25,7 @@ from modarm.control.baselines import ComputedTorqueController, PDController
 from modarm.control.decentralized import DecentralizedController
 from modarm.control.params import ControllerParams
 from modarm.control.tables import fuzzy_tables, gains_row
+from modarm.control.trajectories import ReferenceTable, given_table, listed_table
 from modarm.errors import DimensionError, SimulationDivergedError, SimulationError
 from modarm.fast.aba import UnsupportedJointError
 from modarm.fuzzy.tables import as_lists, law_scratch
@@ -48,9 +49,19 @@ COMPILE_NOTE = (
 RefSampler = Callable[[np.ndarray], np.ndarray]
 """Vectorised reference: times (G,) [s] -> (G, 3n) rows [y_r, yd_r, ydd_r]."""
 
+RefSource = RefSampler | ReferenceTable
+"""A reference for :func:`run_prepared`: a closed form (evaluated inside the driver) or a
+sampler called per chunk in Python."""
 
-def reference_sampler(trajectory: object) -> RefSampler:
-    """(G,) -> (G, 3n) rows of ``trajectory.sample``."""
+
+def reference_sampler(trajectory: object) -> RefSource:
+    """The closed form of ``trajectory`` (:meth:`~modarm.control.trajectories.Trajectory.table`,
+    evaluated inside the driver) or, for a trajectory without one, (G,) -> (G, 3n) rows
+    of ``trajectory.sample``."""
+    table = getattr(trajectory, "table", None)
+    rt = table() if table is not None else None
+    if rt is not None:
+        return rt
 
     def sample(t: np.ndarray) -> np.ndarray:
         y, yd, ydd = trajectory.sample(t)
@@ -60,16 +71,15 @@ def reference_sampler(trajectory: object) -> RefSampler:
 
 
 def step_grid(first: int, m: int, h: float) -> np.ndarray:
-    """Times of steps first .. first + m - 1: rows 3k: k h, 3k + 1: k h + h/2, 3k + 2: k h + h.
-
-    Row 3 m is (first + m) h; the time is k h, never accumulated.
-    """
+    """Times of steps first .. first + m - 1: rows 3k: k h, 3k + 1: k h + h/2, 3k + 2:
+    (k + 1) h (= row 3k + 3). Row 3 m is (first + m) h; the time is k h, never accumulated
+    (the grid of :func:`modarm.sim.driver.fill_reference`)."""
     k = np.arange(first, first + m, dtype=float)
     t = k * h
     g = np.empty(3 * m + 1)
     g[0 : 3 * m : 3] = t
     g[1 : 3 * m : 3] = t + 0.5 * h
-    g[2 : 3 * m : 3] = t + h
+    g[2 : 3 * m : 3] = (k + 1.0) * h
     g[3 * m] = (first + m) * h
     return g
 
@@ -277,30 +287,50 @@ def announce_compile() -> None:
         print(COMPILE_NOTE, file=sys.stderr, flush=True)
 
 
+def _closed_form(reference: ReferenceTable, n: int, lists: bool) -> ReferenceTable:
+    if len(reference.start) != n:
+        raise DimensionError("reference", (n,), (len(reference.start),))
+    return listed_table(reference) if lists else reference
+
+
 def run_prepared(
     p: Prepared,
-    reference: RefSampler,
+    reference: RefSource,
     joint_names: list[str],
     *,
     progress: Callable[[int], None] | None = None,
 ) -> LoopOutput:
-    """Run a :class:`Prepared` loop to the end; see the module docstring."""
+    """Run a :class:`Prepared` loop to the end; see the module docstring.
+
+    ``reference``: a closed form (:class:`~modarm.control.trajectories.ReferenceTable`, evaluated
+    by the driver into one preallocated chunk buffer) or a sampler called per chunk.
+    """
     opt = p.opt
     n = p.plant.n
     h, n_steps = opt.h, opt.n_steps
     run = _driver(p.compiled)
+    lists = not p.compiled
+    closed = isinstance(reference, ReferenceTable)
+    rt = _closed_form(reference, n, lists) if closed else given_table(n, lists=lists)
+    buf = None
+    if closed:
+        rows = 3 * min(CHUNK, n_steps) + 1
+        buf = [[0.0] * (3 * n) for _ in range(rows)] if lists else np.zeros((rows, 3 * n))
     done = 0
     status = 0
     steps = 0
     with np.errstate(all="ignore"):
         while done < n_steps:
             m = min(CHUNK, n_steps - done)
-            ref = np.ascontiguousarray(reference(step_grid(done, m, h)), dtype=float)
-            if ref.shape != (3 * m + 1, 3 * n):
-                raise DimensionError("reference(t)", (3 * m + 1, 3 * n), ref.shape)
-            if not p.compiled:
-                ref = ref.tolist()
-            steps, status = run(p.plant, p.ct, p.work, ref, done, m, opt, p.rec, p.met)
+            if closed:
+                ref = buf
+            else:
+                ref = np.ascontiguousarray(reference(step_grid(done, m, h)), dtype=float)
+                if ref.shape != (3 * m + 1, 3 * n):
+                    raise DimensionError("reference(t)", (3 * m + 1, 3 * n), ref.shape)
+                if lists:
+                    ref = ref.tolist()
+            steps, status = run(p.plant, p.ct, p.work, ref, rt, done, m, opt, p.rec, p.met)
             if status:
                 break
             done += m
