@@ -68,7 +68,7 @@ G_PROJECTION = 11  # 1.0: projection keeping g_hat_i >= g_min on; 0.0: off
 GAINS_SIZE = 12
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def sgn(x):
     """sgn(x) with sgn(0) = 0."""
     if x > 0.0:
@@ -78,7 +78,7 @@ def sgn(x):
     return 0.0
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def joint_law(g, fz, sc, q, qd, y, yd, ydd, z, z0, dz):
     """u_i (14) and d z_i / dt (27)-(29) of one joint; see the module docstring.
 
@@ -146,13 +146,13 @@ def joint_law(g, fz, sc, q, qd, y, yd, ydd, z, z0, dz):
     return u, s, f_hat, g_hat, p_hat
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def pd_law(kp, kd, q, qd, y, yd):
     """Decentralized PD: u_i = -Kp (q_i - y_ir) - Kd (qd_i - yd_ir) [N.m]."""
     return -kp * (q - y) - kd * (qd - yd)
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def ct_acceleration(kp, kd, q, qd, y, yd, ydd):
     """Computed torque's commanded acceleration v_i = ydd_ir - Kd ed_i - Kp e_i [rad/s^2]."""
     return ydd - kd * (qd - yd) - kp * (q - y)

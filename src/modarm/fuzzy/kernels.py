@@ -72,7 +72,7 @@ class LawScratch(NamedTuple):
     xi_f: object
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def exp_capped(x):
     """exp(x), +inf beyond float64's range (no OverflowError in plain Python)."""
     if x > EXP_MAX:
@@ -80,7 +80,7 @@ def exp_capped(x):
     return math.exp(x)
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def divide(a, b):
     """a / b with IEEE semantics also in plain Python (b = 0 gives +-inf or nan)."""
     if b == 0.0:
@@ -90,7 +90,7 @@ def divide(a, b):
     return a / b
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def membership_grades(st, x, mu):
     """Grades of x into mu[0:m] (Gaussian: up to a common factor > 0, which xi cancels).
 
@@ -148,7 +148,7 @@ def log_grades(st, x, mu):
         mu[k] = -0.5 * d * d
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def normalise(w, m):
     """w[0:m] /= sum(w[0:m]) in place; False (w unchanged) if sum <= 1e-300 (underflow)."""
     tot = 0.0
@@ -179,7 +179,7 @@ def softmax(w, m):
         w[k] = w[k] * inv
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def weighted_sum(theta, t0, xi, m):
     """theta[t0 : t0 + m]^T xi[0:m]."""
     acc = 0.0
@@ -188,7 +188,7 @@ def weighted_sum(theta, t0, xi, m):
     return acc
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def basis_1d(st, x, mu):
     """Normalised basis xi of a one-input system in mu[0:m], grades already in mu (eq. 11-12).
 
@@ -205,7 +205,7 @@ def basis_1d(st, x, mu):
             mu[k] = 0.0
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def basis_f(fz, q, qd, sc):
     """xi_f(q_i, qd_i) into sc.xi_f[0:R], grades of q and qd in sc.mu_q / sc.mu_qd (eq. 10).
 

@@ -53,7 +53,15 @@ def source_stamp() -> tuple:
 run_chunk = njit(cache=True, nogil=True, error_model="numpy", _nrt=False)(_run_chunk)
 """Compiled without numba's reference counting (``_nrt=False``): the driver allocates
 nothing, and with reference counting every call of a law function pays an atomic
-increment / decrement pair per array argument (4x the cost of the membership grades)."""
+increment / decrement pair per array argument (4x the cost of the membership grades).
+
+A compiled call passes a NamedTuple argument flattened, word by word on the stack (an
+array is 7 words: ``FuzzyTables`` about 90, ``Work`` about 100), so the small kernels
+called inside F(t, x) (the fuzzy kernels, the joint law, the hooks, the stage updates)
+are ``register_jitable(forceinline=True)``: LLVM inlines them (``alwaysinline``), which
+costs little compile time, unlike numba's IR inlining (``inline="always"``). Measured on
+paper_a (bench/breakdown.py): joint law 176 -> 98 ns per evaluation, RK4 step 3.26 ->
+2.50 us."""
 
 
 def _best_effort_cache(dispatcher) -> None:

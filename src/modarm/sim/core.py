@@ -85,20 +85,20 @@ class Work(NamedTuple):
     act: object
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def sense(plant, act, y, meas):
     """SENSOR HOOK: the controller's measurement [q_m, qd_m] from the state y: q, qd, or
     what the layer's sensors read at the last sample (:func:`modarm.actuation.hooks.measure`)."""
     measure(act, y, meas, plant.n)
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def friction(plant, i, qd):
     """Joint friction torque of joint i, -(b_i qd_i + c_i sgn(qd_i)) [N.m]."""
     return -(plant.damping[i] * qd + plant.coulomb[i] * sgn(qd))
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def applied_torque(plant, act, u, y, tau):
     """ACTUATOR HOOK: the torque on the plant from the command u: tau = drive(u) + friction(qd),
     drive(u) = u for the ideal profile (:func:`modarm.actuation.hooks.actuator_torque`)."""
@@ -109,7 +109,7 @@ def applied_torque(plant, act, u, y, tau):
         tau[i] = actuator_torque(act, i, u[i], y, n) - (b[i] * qd + c[i] * sgn(qd))
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def controller_command(ct, plant, ref, meas, y, u, dy, acmd):
     """u (n,) and the adaptive rates dy[2n:] at the measurement ``meas`` and reference row ``ref``.
 

@@ -25,7 +25,7 @@ INTEGRATOR_RK4 = 0
 INTEGRATOR_STIFF = 1  # ROS2, the high-gain part implicit (:mod:`modarm.sim.stiff`)
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def stage_state(w, dk, c, size):
     """w.y[:size] = w.x + c dk."""
     x = w.x  # one extraction per call: a tuple member read in a loop costs a refcount pair
@@ -34,7 +34,7 @@ def stage_state(w, dk, c, size):
         y[k] = x[k] + c * dk[k]
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def rk4_combine(w, h, size):
     """w.x[:size] += h/6 (k1 + 2 k2 + 2 k3 + k4)."""
     h6 = h / 6.0
