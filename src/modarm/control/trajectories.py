@@ -74,7 +74,7 @@ def listed_table(rt: ReferenceTable) -> ReferenceTable:
     )
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def sines_row(rt, t, out):
     """out[0:3n] = [y, yd, ydd] at t [s] of y_j = o_j + sum_k a_jk sin(w_jk t + phi_jk)."""
     a, w, ph, off = rt.amplitudes, rt.omegas, rt.phases, rt.start
@@ -97,7 +97,7 @@ def sines_row(rt, t, out):
         out[2 * n + j] = ydd
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def quintic_row(rt, t, out):
     """out[0:3n] = [y, yd, ydd] at t [s] of y = q0 + (q1 - q0)(10 u^3 - 15 u^4 + 6 u^5),
     u = t / T clipped to [0, 1] (held, zero velocity and acceleration, outside (0, T))."""
@@ -119,7 +119,7 @@ def quintic_row(rt, t, out):
         out[2 * n + j] = d * acc
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def reference_row(rt, t, out):
     """out[0:3n] = [y_r, yd_r, ydd_r] at t [s] of a closed-form reference (REF_SINES /
     REF_QUINTIC; REF_GIVEN leaves out unchanged)."""

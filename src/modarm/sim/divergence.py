@@ -21,7 +21,7 @@ ST_TAU = 4  # index: joint with a non-finite sampled command (n: an adaptive rat
 CODE = 1 << 20
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def check_finite(x):
     """ST_NONFINITE * CODE + the first non-finite entry of x, or 0."""
     for k in range(len(x)):
@@ -30,7 +30,7 @@ def check_finite(x):
     return ST_OK
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def check_bounds(x, ref, n, max_error, max_velocity):
     """ST_ERROR / ST_VELOCITY * CODE + the first offending joint, or 0."""
     for i in range(n):

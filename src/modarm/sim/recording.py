@@ -80,7 +80,7 @@ class LoopOptions(NamedTuple):
     window_hi: int
 
 
-@register_jitable
+@register_jitable(forceinline=True)
 def observe(k, w, ref, n, opt, rec, met):
     """Metrics and record of step k from the run's buffers w (see the module docstring)."""
     x, u = w.x, w.u
