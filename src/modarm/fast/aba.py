@@ -391,37 +391,47 @@ def rnea(parent, kind, fm, gravity, y, a, out, wk, acc):
         _force_to_parent(wk, i, p, acc)  # f_p += pXi^* f_i
 
 
-def forward_dynamics(cm: CompiledModel, q: object, qd: object, tau: object) -> np.ndarray:
-    """qdd = ABA(q, qd, tau) with the compiled kernel, shape (n,) [rad/s^2] (for tests)."""
-    arrs = []
-    for name, v in (("q", q), ("qd", qd), ("tau", tau)):
+def _vectors(cm: CompiledModel, **named: object) -> list[np.ndarray]:
+    """The named vectors as contiguous float arrays of shape (n,) (DimensionError naming one
+    that is not)."""
+    out = []
+    for name, v in named.items():
         a = np.ascontiguousarray(v, dtype=float)
         if a.shape != (cm.n,):
             raise DimensionError(name, (cm.n,), a.shape)
-        arrs.append(a)
-    n = cm.n
-    y = np.concatenate(arrs[:2])
-    out = np.zeros(2 * n)
-    aba(cm.parent, cm.kind, cm.fm, cm.gravity, y, arrs[2], out, cm.work(), np.zeros(12))
-    return out[n:].copy()
+        out.append(a)
+    return out
+
+
+def forward_dynamics(cm: CompiledModel, q: object, qd: object, tau: object) -> np.ndarray:
+    """qdd = ABA(q, qd, tau) with the compiled kernel, shape (n,) [rad/s^2] (for tests)."""
+    q, qd, tau = _vectors(cm, q=q, qd=qd, tau=tau)
+    out = np.zeros(2 * cm.n)
+    aba(
+        cm.parent,
+        cm.kind,
+        cm.fm,
+        cm.gravity,
+        np.concatenate((q, qd)),
+        tau,
+        out,
+        cm.work(),
+        np.zeros(12),
+    )
+    return out[cm.n :].copy()
 
 
 def inverse_dynamics(cm: CompiledModel, q: object, qd: object, a: object) -> np.ndarray:
     """tau = RNEA(q, qd, a) with the compiled kernel, shape (n,) [N.m] (for tests)."""
-    arrs = []
-    for name, v in (("q", q), ("qd", qd), ("a", a)):
-        arr = np.ascontiguousarray(v, dtype=float)
-        if arr.shape != (cm.n,):
-            raise DimensionError(name, (cm.n,), arr.shape)
-        arrs.append(arr)
+    q, qd, a = _vectors(cm, q=q, qd=qd, a=a)
     out = np.zeros(cm.n)
     rnea(
         cm.parent,
         cm.kind,
         cm.fm,
         cm.gravity,
-        np.concatenate(arrs[:2]),
-        arrs[2],
+        np.concatenate((q, qd)),
+        a,
         out,
         cm.work(),
         np.zeros(12),

@@ -110,6 +110,26 @@ def applied_torque(plant, act, u, y, tau):
 
 
 @register_jitable(forceinline=True)
+def joint_output(ct, n, i, meas, ref, y, dy):
+    """Joint i's fuzzy law (u, s, f_hat, g_hat, p_hat) at the measurement ``meas``, the
+    reference row ``ref`` and its block z_i of y (eq. 14, 26-29); its adaptive rates into
+    dy (:func:`modarm.control.law.joint_law`)."""
+    return joint_law(
+        ct.gains,
+        ct.fuzzy,
+        ct.scratch,
+        meas[i],
+        meas[n + i],
+        ref[i],
+        ref[n + i],
+        ref[2 * n + i],
+        y,
+        2 * n + i * ct.joint_state,
+        dy,
+    )
+
+
+@register_jitable(forceinline=True)
 def controller_command(ct, plant, ref, meas, y, u, dy, acmd):
     """u (n,) and the adaptive rates dy[2n:] at the measurement ``meas`` and reference row ``ref``.
 
@@ -118,23 +138,8 @@ def controller_command(ct, plant, ref, meas, y, u, dy, acmd):
     """
     n = plant.n
     if ct.kind == CTRL_FUZZY:
-        m = ct.joint_state
-        g, fz, sc = ct.gains, ct.fuzzy, ct.scratch
         for i in range(n):
-            out = joint_law(
-                g,
-                fz,
-                sc,
-                meas[i],
-                meas[n + i],
-                ref[i],
-                ref[n + i],
-                ref[2 * n + i],
-                y,
-                2 * n + i * m,
-                dy,
-            )
-            u[i] = out[0]
+            u[i] = joint_output(ct, n, i, meas, ref, y, dy)[0]
     elif ct.kind == CTRL_PD:
         for i in range(n):
             u[i] = pd_law(ct.kp, ct.kd, meas[i], meas[n + i], ref[i], ref[n + i])

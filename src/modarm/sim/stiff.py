@@ -80,22 +80,8 @@ def stiff_gains(plant, ct, w, ref, y, kp, kd, scratch):
         g = ct.gains
         gp = g[L.G_K1] + g[L.G_P12] / g[L.G_R]
         gd = g[L.G_K2] + g[L.G_P22] / g[L.G_R]
-        m = ct.joint_state
         for i in range(n):
-            out = L.joint_law(
-                g,
-                ct.fuzzy,
-                ct.scratch,
-                meas[i],
-                meas[n + i],
-                ref[i],
-                ref[n + i],
-                ref[2 * n + i],
-                y,
-                2 * n + i * m,
-                scratch,
-            )
-            g_hat = out[3]
+            g_hat = C.joint_output(ct, n, i, meas, ref, y, scratch)[3]
             if g[L.G_PROJECTION] != 0.0 and g_hat < g[L.G_G_MIN]:
                 g_hat = g[L.G_G_MIN]
             if g_hat > 0.0:
