@@ -10,9 +10,10 @@ core's own SAMPLED mode at the same period without the layer:
   ``ideal``, the paper's controller;
 * ``industrial@h`` (every element of the layer, noise included, control period = the step
   h) against ``sampled@h``, the paper's controller;
-* ``industrial`` (4 kHz, one-period delay) against ``sampled@4kHz``, with the named robust
-  modification: the paper's controller with the paper's parameters leaves its trajectory
-  under the 4 kHz delay on a 20 s run, and a diverged run is shorter, so not a timing.
+* ``industrial`` (4 kHz, one-period delay) against ``sampled@4kHz``, with computed torque
+  (fair gains, exact model): the paper's controller, with or without its robust
+  modification, leaves its trajectory at 4 kHz within 20 s (measured: the robust one at
+  6.5 s even without the layer), and a diverged run is shorter, so not a timing.
 
 Target: <= 20 % over the reference (ratio <= 1.2). A run that diverges anyway is reported
 as a result line (when, where) and its pair has no ratio. ``hebi`` (1 kHz + delay) is not
@@ -33,22 +34,24 @@ TARGET = 1.2
 """The layer's cost target: wall time <= 1.2 x the same loop without it."""
 
 
-def _robust(controller):
-    from modarm.control import ControllerParams, DecentralizedController, RobustModification
+def _computed_torque(controller, plant):
+    from modarm.control import ComputedTorqueController, ControllerParams, GainSet, baseline_gains
 
-    prm = ControllerParams(robust=RobustModification.recommended())
-    return DecentralizedController(controller.reference, prm)
+    kp, kd = baseline_gains(GainSet.FAIR, ControllerParams())
+    return ComputedTorqueController(controller.reference, plant, kp, kd)
 
 
 def bench_actuation(case, duration: float, step: float, repeat: int) -> dict:
     """Wall time per run and its ratio to the same-mode run without the layer.
 
     Returns:
-        {"case", "duration_s", "step_s", "profiles": {name: {wall_s, us_per_step,
-        reference, ratio (None when either run diverged), diverged (message or None)}}}.
+        {"case", "duration_s", "step_s", "profiles": {name: {wall_s, cpu_s, us_per_step,
+        reference, ratio and cpu_ratio (wall / CPU time over the reference's, best of
+        ``repeat`` each; None when either run diverged), diverged (message or None)}}}.
+        On a loaded shared machine the CPU ratio is the steadier of the two.
     """
     plant, ctrl = case.robot.plant, case.controller
-    robust = _robust(ctrl)
+    ct = _computed_torque(ctrl, plant)
     q0, qd0 = case.x0[: plant.n], case.x0[plant.n : 2 * plant.n]
     cont = SimulationConfig(duration=duration, step=step, progress=False)
 
@@ -66,8 +69,8 @@ def bench_actuation(case, duration: float, step: float, repeat: int) -> dict:
             ctrl,
             "sampled@h",
         ),
-        "sampled@4kHz": (sampled(2.5e-4), None, robust, "sampled@4kHz"),
-        "industrial": (cont, get_profile("industrial"), robust, "sampled@4kHz"),
+        "sampled@4kHz": (sampled(2.5e-4), None, ct, "sampled@4kHz"),
+        "industrial": (cont, get_profile("industrial"), ct, "sampled@4kHz"),
     }
 
     def fn(cfg, prof, c):
@@ -92,8 +95,9 @@ def bench_actuation(case, duration: float, step: float, repeat: int) -> dict:
             **t.to_dict(),
             "us_per_step": 1e6 * t.wall / steps,
             "reference": ref,
-            "controller": runs[k][2].name + (" (robust)" if runs[k][2] is robust else ""),
+            "controller": runs[k][2].name,
             "ratio": t.wall / tm[ref].wall if ok else None,
+            "cpu_ratio": t.cpu / tm[ref].cpu if ok else None,
             "diverged": failed.get(k),
         }
     return out
@@ -111,6 +115,7 @@ def lines(res: dict) -> list[str]:
         else:
             out.append(
                 f"{what} {v['wall_s']:7.3f} s  {v['us_per_step']:6.2f} us/step  "
-                f"x{v['ratio']:.3f} vs {v['reference']} (target <= {TARGET:g})"
+                f"x{v['ratio']:.3f} wall, x{v['cpu_ratio']:.3f} CPU vs {v['reference']} "
+                f"(target <= {TARGET:g})"
             )
     return out
