@@ -205,7 +205,7 @@ ITEMS = ("e2e", "loop", "arm7", "breakdown", "plain", "actuation", "sweep", "sti
 def _sweep(args: argparse.Namespace, q: bool) -> dict:
     count = 3 if q else args.sweep_count
     dur = 1.0 if q else 10.0
-    print(f"[5] sweep subset: {count} assemblies x 3 controllers x {dur:g} s, new ...", flush=True)
+    print(f"    {count} assemblies x 3 controllers x {dur:g} s, new ...", flush=True)
     new = sweep_subset(REPO / "src", count, dur)
     out = {"count": count, "duration_s": dur, "new": new}
     if not args.skip_old:
