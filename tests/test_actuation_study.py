@@ -63,9 +63,10 @@ def test_steps_are_planned_per_assembly_and_divide_the_control_period():
     |lambda_plant| h <= PLANT_ACCURACY = 1 (lambda_plant = 2.785 / h_max)."""
     from modarm.actuation.profile import get_profile
     from modarm.actuation.robustness import StudyController, _case, build
-    from modarm.actuation.run import PLANT_ACCURACY, plan_actuated
+    from modarm.actuation.run import plan_actuated
     from modarm.sim.config import Integrator
     from modarm.sim.stability import RK4_REAL_LIMIT
+    from modarm.sim.step_plan import PLANT_ACCURACY
 
     case = _case("hebi_A-2084-01")
     fuzzy = build(StudyController.FUZZY, case)

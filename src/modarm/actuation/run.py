@@ -3,22 +3,14 @@
 The step and the integrator of a run come from the robot's stability estimate
 (:func:`modarm.sim.step_plan.plan_run`, as ``modarm simulate`` and ``modarm sweep`` do by
 default): RK4 at the accuracy step when it is stable there, else a divisor of it or the
-stiff integrator; with a control period (the profile's), a step that divides the period,
-bounded by the plant under a held torque, and here also kept accurate for it
-(:data:`PLANT_ACCURACY`).
+stiff integrator; with a control period (the profile's), a step that divides the period
+and keeps the plant under a held torque accurate (``step_plan.PLANT_ACCURACY``).
 """
 
 from __future__ import annotations
 
 from modarm.actuation.profile import ActuatorProfile
 from modarm.errors import SimulationDivergedError
-
-PLANT_ACCURACY = 1.0
-"""In sampled mode the step also satisfies |lambda_plant| h <= PLANT_ACCURACY (lambda_plant
-the plant's fastest mode under a held torque: RK4's bound 2.785 / h_max): the planner's
-0.8 x h_max is stable but not accurate there. Measured on hebi_A-2084-01 (light X5 wrist,
-h_max = 1.1e-4 s), computed torque under ``hebi``, 5 s: max |e| 3.12 rad at 8.3e-5 s,
-0.631 at 4.2e-5 s, 0.619 at 2.1e-5 s."""
 
 
 def profile_period(profile: ActuatorProfile | None) -> float | None:
@@ -32,18 +24,10 @@ def plan_actuated(plant, controller, profile: ActuatorProfile | None, duration: 
     """The :class:`~modarm.sim.step_plan.StepPlan` of a run under ``profile`` (nothing
     printed): planned at the profile's control period, so the period is a multiple of
     the step."""
-    from modarm.sim.stability import RK4_REAL_LIMIT
-    from modarm.sim.step_plan import _divisor_step, plan_run, plan_step
+    from modarm.sim.step_plan import plan_run
 
     period = profile_period(profile)
-    plan = plan_run(plant, controller, duration, control_period=period, announce=None)
-    if period is None:
-        return plan
-    h_ok = plan.estimate.plant_rk4_step * PLANT_ACCURACY / RK4_REAL_LIMIT
-    if plan.step <= h_ok:
-        return plan
-    h = _divisor_step(period, h_ok)  # the step divides the period
-    return plan_step(plan.estimate, controller, duration, step=h, control_period=period)
+    return plan_run(plant, controller, duration, control_period=period, announce=None)
 
 
 def run_actuated(

@@ -14,7 +14,8 @@
   the smaller estimated wall time (steps x cost per step).
 
 Sampled-data mode: the plant runs under a held torque between samples, so the step is
-bounded by the plant alone (``plant_rk4_step``) and must divide T_s; the period itself
+bounded by the plant alone (``plant_rk4_step``), kept accurate for it (PLANT_ACCURACY)
+and must divide T_s; the period itself
 is checked against the sampled loop's linear stability (``period_max``) with
 SAMPLED_MARGIN. Every problem found is a warning string in the plan (an explicit step
 beyond the bound, a loop unstable in continuous time, a period beyond the bound, an
@@ -28,7 +29,7 @@ from dataclasses import dataclass
 
 from modarm.errors import SimulationError
 from modarm.sim.config import BASELINE_STEP, DEFAULT_STEP, Integrator
-from modarm.sim.stability import StiffnessEstimate
+from modarm.sim.stability import RK4_REAL_LIMIT, StiffnessEstimate
 
 STEP_MARGIN = 0.8
 """Automatic RK4 step = STEP_MARGIN x the stability limit (|lambda| h <= 0.8 x 2.785 = 2.23
@@ -38,6 +39,13 @@ SAMPLED_MARGIN = 0.5
 """A sample period above SAMPLED_MARGIN x the linear limit draws a warning: on paper_a
 the linear limit is 3.8e-4 s and T_s = 2e-4 s leaves the trajectory at 11.4 s (the
 adaptation is not in the linear map), 1e-4 s tracks."""
+
+PLANT_ACCURACY = 1.0
+"""In sampled mode the automatic step also satisfies |lambda_plant| h <= PLANT_ACCURACY
+(lambda_plant the plant's fastest mode under a held torque, RK4_REAL_LIMIT /
+plant_rk4_step): STEP_MARGIN x the bound is stable there but not accurate. Measured on
+hebi_A-2084-01 (light X5 wrist, bound 1.1e-4 s), computed torque under the ``hebi``
+profile, 5 s: max |e| 3.12 rad at 8.3e-5 s, 0.631 at 4.2e-5 s, 0.619 at 2.1e-5 s."""
 
 WALL_BUDGET_S = 600.0
 """Default wall-time budget [s] beyond which a run is announced with its estimate."""
@@ -169,7 +177,8 @@ def plan_step(
     if control_period is not None:
         h_max = estimate.plant_rk4_step
         top = min(h_acc, control_period)
-        h = _divisor_step(control_period, min(top, STEP_MARGIN * h_max)) if step is None else step
+        h_plant = min(STEP_MARGIN, PLANT_ACCURACY / RK4_REAL_LIMIT) * h_max
+        h = _divisor_step(control_period, min(top, h_plant)) if step is None else step
         if control_period > SAMPLED_MARGIN * estimate.period_max:
             warn.append(
                 f"sample period T_s = {control_period:g} s is beyond {SAMPLED_MARGIN:g} x the "
