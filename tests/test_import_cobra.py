@@ -20,7 +20,8 @@ from modarm.modules.connector import Gender
 from modarm.modules.library import ModuleLibrary
 from modarm.util.paths import ASSEMBLIES_DIR, MODULES_DIR
 
-TIMOR = Path(__file__).resolve().parents[3] / "shared" / "external" / "timor"
+TIMOR = Path(__file__).resolve().parents[2] / "shared" / "external" / "timor"
+"""../shared/external/timor beside the project checkout (the brief's reference data)."""
 FIXTURES = Path(__file__).parent / "fixtures" / "timor"
 #: the geometric primitive set as shipped in the timor-python wheel (committed copy, MIT)
 GEO_SOURCE = FIXTURES / "geometric_primitive_modules" / "modules.json"

@@ -64,7 +64,7 @@ if __name__ == "__main__":
     parser.add_argument(
         "--timor-data",
         type=Path,
-        default=ROOT.parent.parent / "shared" / "external" / "timor",
+        default=ROOT.parent / "shared" / "external" / "timor",
         help="folder holding IMPROV/ and geometric_primitive_modules/",
     )
     ship(parser.parse_args().timor_data)

@@ -163,7 +163,7 @@ def main() -> None:
     parser.add_argument(
         "--timor-data",
         type=Path,
-        default=ROOT.parent.parent / "shared" / "external" / "timor",
+        default=ROOT.parent / "shared" / "external" / "timor",
         help="folder holding IMPROV/ and geometric_primitive_modules/ (Timor's sample sets)",
     )
     parser.add_argument("--inside", action="store_true", help=argparse.SUPPRESS)
