@@ -20,14 +20,39 @@ def profile_period(profile: ActuatorProfile | None) -> float | None:
     return profile.control_period
 
 
-def plan_actuated(plant, controller, profile: ActuatorProfile | None, duration: float):
-    """The :class:`~modarm.sim.step_plan.StepPlan` of a run under ``profile`` (nothing
-    printed): planned at the profile's control period, so the period is a multiple of
-    the step."""
+def plan_actuated(
+    plant,
+    controller,
+    profile: ActuatorProfile | None,
+    duration: float,
+    *,
+    control_period: float | None = None,
+    announce=None,
+    **options,
+):
+    """The :class:`~modarm.sim.step_plan.StepPlan` of a run under ``profile``, as the
+    robustness study and ``modarm simulate`` plan it: at the profile's control period (or
+    ``control_period`` [s], the core's own sampled mode, when the profile has none), so the
+    period is a multiple of the step; with a continuous torque lag an automatic integrator
+    is RK4 (the lag's states are not in the stiff integrator's implicit part).
+
+    Args:
+        announce: as :func:`~modarm.sim.step_plan.plan_run` (None: nothing printed).
+        options: the other options of :func:`~modarm.sim.step_plan.plan_run` (step,
+            integrator, budget).
+    """
+    from modarm.sim.config import Integrator
     from modarm.sim.step_plan import plan_run
 
     period = profile_period(profile)
-    return plan_run(plant, controller, duration, control_period=period, announce=None)
+    if period is None:
+        period = control_period
+    lag = profile is not None and profile.continuous_lag
+    if lag and options.get("integrator", Integrator.AUTO) is Integrator.AUTO:
+        options["integrator"] = Integrator.RK4
+    return plan_run(
+        plant, controller, duration, control_period=period, announce=announce, **options
+    )
 
 
 def run_actuated(

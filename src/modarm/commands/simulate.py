@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from modarm.actuation import options as actuation_options
-from modarm.actuation.run import profile_period
+from modarm.actuation.run import plan_actuated
 from modarm.control import ControllerParams, GainSet, RobustModification
 from modarm.control.trajectories import ReferenceKind
 from modarm.errors import ModarmError
@@ -18,7 +18,7 @@ from modarm.sim.experiments import (
     robot_case,
     run_case,
 )
-from modarm.sim.step_plan import WALL_BUDGET_S, plan_run, step_argument
+from modarm.sim.step_plan import WALL_BUDGET_S, step_argument
 
 NAME = "simulate"
 HELP = "simulate an assembly in closed loop (fuzzy controller or a baseline)"
@@ -131,19 +131,15 @@ def run(args: argparse.Namespace) -> int:
     choice = ControllerChoice(ckind, None if ckind is ControllerKind.FUZZY else GainSet(args.gains))
     ctrl = build_controller(choice, case, params)
     profile = actuation_options.profile_from_args(args)  # act (issue 13)
-    period = profile_period(profile)  # a profile's control period runs the core SAMPLED
-    if period is None and mode is ControlMode.SAMPLED:
-        period = args.control_period
-    integrator = Integrator(args.integrator)
-    if integrator is Integrator.AUTO and profile.continuous_lag:
-        integrator = Integrator.RK4  # the lag's states are not in the stiff implicit part
-    plan = plan_run(  # issue 16: the step (and integrator) from the robot's stability estimate
+    plan = plan_actuated(  # issue 16: the step (and integrator) from the stability estimate
         robot.plant,
         ctrl,
+        profile,
         args.duration,
+        control_period=args.control_period if mode is ControlMode.SAMPLED else None,
+        announce=print,
         step=args.step,
-        integrator=integrator,
-        control_period=period,
+        integrator=Integrator(args.integrator),
         budget=args.budget,
     )
     from modarm.util import validate
