@@ -21,6 +21,14 @@ def shipped_robot(stem: str):
     return load_robot(ASSEMBLIES_DIR / f"{stem}.yaml")
 
 
+def example_case(name: str):
+    """The default case (reference, q(0)) of the example-robot-data arm ``name``."""
+    from modarm.assembly.example_robots import load_example_robot
+    from modarm.sim.experiments import default_case
+
+    return default_case(load_example_robot(name))
+
+
 @pytest.fixture(params=ASSEMBLY_IDS)
 def any_shipped_robot(request):
     """Each shipped assembly in turn."""

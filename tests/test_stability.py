@@ -13,6 +13,7 @@ import math
 import numpy as np
 import paper_reference as P
 import pytest
+from conftest import example_case
 
 from modarm.errors import SimulationDivergedError, SimulationError
 from modarm.sim import simulate
@@ -21,7 +22,6 @@ from modarm.sim.experiments import (
     ControllerChoice,
     ControllerKind,
     build_controller,
-    default_case,
     paper_case,
 )
 from modarm.sim.stability import (
@@ -37,12 +37,6 @@ from modarm.sim.stability import (
 from modarm.sim.step_plan import STEP_MARGIN, plan_step
 
 FUZZY = ControllerChoice(ControllerKind.FUZZY)
-
-
-def _erd_case(name: str):
-    from modarm.assembly.example_robots import load_example_robot
-
-    return default_case(load_example_robot(name))
 
 
 def test_rk4_limit_closed_forms():
@@ -131,7 +125,7 @@ def test_estimate_bounds_true_eigenvalue_arms(name):
     """Two example-robot-data arms: the true |lambda| (FD of pinocchio.aba) along a run."""
     import pinocchio as pin
 
-    case = _erd_case(name)
+    case = example_case(name)
     plant = case.robot.plant
     n = plant.n
     step = 5e-5 if name == "ur5" else 1e-5
@@ -153,7 +147,7 @@ def test_jacobian_matches_finite_differences():
     """The Jacobian (Pinocchio derivatives + controller differences) equals a plain FD one."""
     import pinocchio as pin
 
-    case = _erd_case("ur5")
+    case = example_case("ur5")
     plant = case.robot.plant
     ctrl = build_controller(FUZZY, case)
     n = plant.n
@@ -171,7 +165,7 @@ def test_jacobian_matches_finite_differences():
 
 def test_auto_step_stable_twice_diverges():
     """UR3: RK4 at the automatic step tracks; at twice the step it diverges."""
-    case = _erd_case("ur3")
+    case = example_case("ur3")
     ctrl = build_controller(FUZZY, case)
     est = estimate_stiffness(case.robot.plant, ctrl, 0.1)
     plan = plan_step(est, ctrl, 0.1, integrator=Integrator.RK4)
@@ -190,7 +184,7 @@ def test_auto_step_stable_twice_diverges():
 
 
 def test_plan_warnings_and_choices():
-    case = _erd_case("so101")
+    case = example_case("so101")
     ctrl = build_controller(FUZZY, case)
     est = estimate_stiffness(case.robot.plant, ctrl, 10.0)
     # the paper's step is 180 x beyond RK4's bound on SO-101

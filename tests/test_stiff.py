@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import example_case
 
 from modarm.errors import SimulationDivergedError
 from modarm.sim import simulate
@@ -17,19 +18,12 @@ from modarm.sim.experiments import (
     ControllerChoice,
     ControllerKind,
     build_controller,
-    default_case,
     paper_case,
 )
 from modarm.sim.plant_eval import PinocchioPlant
 from modarm.sim.stiff import buffer_rows, lu_factor, lu_solve, mass_matrix
 
 FUZZY = ControllerChoice(ControllerKind.FUZZY)
-
-
-def _erd_case(name: str):
-    from modarm.assembly.example_robots import load_example_robot
-
-    return default_case(load_example_robot(name))
 
 
 def _run(case, integrator, step, duration, choice=FUZZY, backend=Backend.FAST):
@@ -47,7 +41,7 @@ def _run(case, integrator, step, duration, choice=FUZZY, backend=Backend.FAST):
 
 def test_mass_matrix_and_lu():
     """M(q) by RNEA columns equals pinocchio.crba; the LU solve equals numpy's (plain path)."""
-    case = _erd_case("ur3")
+    case = example_case("ur3")
     plant = case.robot.plant
     n = plant.n
     cp = PinocchioPlant(plant.model, plant.damping, plant.coulomb)
@@ -106,7 +100,7 @@ def test_paper_a_same_accuracy_as_rk4():
 def test_stiff_agrees_with_fine_rk4(name, duration, fine, tol):
     """UR3 and SO-101 at the paper's step 5e-5 s (RK4 diverges there) against RK4 at a
     step below its stability bound: max |q - q_fine| <= tol [rad] over the run."""
-    case = _erd_case(name)
+    case = example_case(name)
     ref = _run(case, Integrator.RK4, fine, duration)
     res = _run(case, Integrator.STIFF, 5e-5, duration)
     assert np.max(np.abs(res.q - ref.q)) <= tol
@@ -118,7 +112,7 @@ def test_stiff_agrees_with_fine_rk4(name, duration, fine, tol):
 @pytest.mark.parametrize(("name", "fine"), [("ur3", 2e-6), ("so101", 2e-7)])
 def test_stiff_agrees_with_fine_rk4_long(name, fine):
     """The same over 1 s (the transient and the start of the tracking)."""
-    case = _erd_case(name)
+    case = example_case(name)
     ref = _run(case, Integrator.RK4, fine, 1.0)
     res = _run(case, Integrator.STIFF, 5e-5, 1.0)
     assert np.max(np.abs(res.q - ref.q)) <= 3e-3
