@@ -114,6 +114,19 @@ class StudioFiles:
 
     # --- reading ---------------------------------------------------------------------------
 
+    def _first_readable(self, text: str, candidates: list[Path]) -> Path | None:
+        """The first of ``candidates`` (readings of the request ``text``) that is an existing
+        file inside the readable folders; None when the ones inside exist nowhere.
+
+        Raises:
+            RequestRefused: every candidate lies outside the readable folders (403).
+        """
+        inside = [c.resolve() for c in candidates if _inside(c.resolve(), self.read_dirs)]
+        if not inside:
+            roots = ", ".join(map(str, self.read_dirs))
+            raise RequestRefused(403, f"path '{text}' is outside the allowed folders: {roots}")
+        return next((path for path in inside if path.is_file()), None)
+
     def resolve_assembly(self, text: str) -> Path:
         """The assembly file ``text`` names (see the module docstring).
 
@@ -138,13 +151,9 @@ class StudioFiles:
         shipped = shipped_assemblies()
         if text in shipped:
             candidates.append(shipped[text])
-        inside = [c.resolve() for c in candidates if _inside(c.resolve(), self.read_dirs)]
-        if not inside:
-            roots = ", ".join(map(str, self.read_dirs))
-            raise RequestRefused(403, f"path '{text}' is outside the allowed folders: {roots}")
-        for path in inside:
-            if path.is_file():
-                return path
+        path = self._first_readable(text, candidates)
+        if path is not None:
+            return path
         raise StudioRequestError(
             f"no assembly '{text}' in the readable folders",
             what=text,
@@ -168,13 +177,9 @@ class StudioFiles:
             )
         p = Path(text)
         candidates = [p] if p.is_absolute() else [folder / p for folder in self.read_dirs]
-        inside = [c.resolve() for c in candidates if _inside(c.resolve(), self.read_dirs)]
-        if not inside:
-            roots = ", ".join(map(str, self.read_dirs))
-            raise RequestRefused(403, f"path '{text}' is outside the allowed folders: {roots}")
-        for path in inside:
-            if path.is_file():
-                return path
+        path = self._first_readable(text, candidates)
+        if path is not None:
+            return path
         raise StudioRequestError(
             f"no {kind} file '{text}' in the readable folders "
             f"({', '.join(map(str, self.read_dirs))})",
