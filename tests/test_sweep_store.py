@@ -230,3 +230,76 @@ def test_summary_statistics_by_dof_and_controller(tmp_path):
     assert "median max err [rad]" in table and "mrad" not in table
     png = plot_error_histogram(rows, tmp_path / "h.png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _cell_row(key, status=RunStatus.DONE, profile="module"):
+    from modarm.benchmark.store import StoredRun
+
+    done = status is RunStatus.DONE
+    return StoredRun(
+        key=key,
+        assembly="a",
+        dof=2,
+        controller="pd",
+        spec_yaml=SPEC,
+        params_json="{}",
+        status=status,
+        metrics={"max_abs_e": 0.5} if done else None,
+        error=None if done else "ValueError: boom",
+        wall_time=2.0,
+        worker="h:3",
+        started_at=utc_now(),
+        finished_at=utc_now(),
+        max_error=0.5 if done else None,
+        suite="s",
+        task="default",
+        profile=profile,
+        step=5e-5,
+        integrator="rk4",
+    )
+
+
+def test_one_schema_a_sweep_database_and_a_benchmark_database_open_in_either_store(tmp_path):
+    """The benchmark's table is the sweep's (same columns first, same upsert) plus its own
+    columns, added when a sweep's database is opened; each store opens the other's."""
+    from modarm.benchmark import store as bench
+    from modarm.sweep import store as sweep
+
+    assert bench.COLUMNS[: len(sweep.COLUMNS)] == sweep.COLUMNS
+    db = tmp_path / "r.sqlite"
+    a, b, c = _task("a"), _task("b"), _task("c")
+    with ResultStore(db) as store:
+        store.record(a, _done(a))
+        store.record(b, _failed(b))
+    with bench.ResultStore(db) as store:  # a sweep's database resumes in the benchmark
+        assert store.statuses() == {a.key: RunStatus.DONE, b.key: RunStatus.FAILED}
+        assert not store.write(_cell_row(a.key))  # done: never overwritten
+        assert store.write(_cell_row(b.key))  # failed: replaced
+        assert store.write(_cell_row("k", RunStatus.FAILED))
+        rows = {r.key: r for r in store.rows()}
+        assert rows[a.key].profile is None and rows[a.key].metrics["max_error"] == 0.01
+        assert (rows[b.key].profile, rows[b.key].step, rows[b.key].metrics) == (
+            "module",
+            5e-5,
+            {"max_abs_e": 0.5},
+        )
+        assert list(store.to_dataframe().columns) == list(bench.COLUMNS)
+    with ResultStore(db) as store:  # and a benchmark's database in the sweep
+        assert store.record(c, _done(c)) and not store.record(a, _done(a, wall=9.0))
+        assert {r.key: r.status for r in store.rows()}[b.key] is RunStatus.DONE
+        assert type(store.rows()[0]) is sweep.RunRow
+        assert list(store.to_dataframe().columns) == list(bench.COLUMNS)
+    con = sqlite3.connect(db)
+    version = con.execute("select value from meta where name = 'schema_version'").fetchone()
+    con.close()
+    assert version == (bench.SCHEMA_VERSION,)  # never lowered by the sweep's store
+
+
+def test_a_runs_table_of_another_shape_is_named(tmp_path):
+    db = tmp_path / "other.sqlite"
+    con = sqlite3.connect(db)
+    con.execute("create table runs (key text primary key, assembly text, note text)")
+    con.commit()
+    con.close()
+    with pytest.raises(SweepConfigError, match=r"lacks the column\(s\) dof, controller, "):
+        ResultStore(db)

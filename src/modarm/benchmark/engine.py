@@ -13,8 +13,9 @@ LocalCluster of worker processes by default, or a scheduler's address), and
    on the workers), then composes every cell with its plan on the client and checks its
    events, so that a combination that cannot run is a :class:`~modarm.errors.SuiteError`
    naming the cell *before any run is submitted*;
-4. submits the runs and writes each result as its future completes (``as_completed``):
-   the store has one writer and a result is on disk as soon as it exists.
+4. submits the runs in the order of the report's tables (:func:`table_order`) and writes
+   each result as its future completes (``as_completed``): the store has one writer and a
+   result is on disk as soon as it exists.
 
 Guarantees (as the sweep's): a cell whose work raises is recorded ``failed`` with its
 error text and the suite goes on; a killed worker loses only its cell in flight, which the
@@ -202,6 +203,15 @@ def pending_cells(prepared: PreparedSuite, store: ResultStore, retry_failed: boo
     ]
 
 
+def table_order(prepared: PreparedSuite, cells: list[Cell]) -> list[Cell]:
+    """``cells`` in the order of the report's tables (task, then profile; within one, as in
+    the suite), the order the engine submits them: a suite stopped part way has whole
+    tables rather than every table part-filled."""
+    tasks = {t.name: i for i, t in enumerate(prepared.tasks)}
+    profiles = {p.name: i for i, p in enumerate(prepared.profiles)}
+    return sorted(cells, key=lambda c: (tasks[c.task], profiles[c.profile]))
+
+
 def run_suite(
     prepared: PreparedSuite,
     store: ResultStore,
@@ -245,7 +255,7 @@ def run_suite(
         client.submit(
             run_task, digest, c, plans[c.plan_key], key=f"modarm-cell-{c.key}", pure=False
         ): c
-        for c in todo
+        for c in table_order(prepared, todo)
     }
     recorded = done = failed = 0
     store_s = 0.0

@@ -1,20 +1,24 @@
-"""SQLite results store of a sweep: one row per run, written as each run finishes.
+"""SQLite results store: one row per run, written as each run finishes (the one schema).
 
 The database is a plain SQLite file (stdlib :mod:`sqlite3`, WAL journal), so it
 opens with the ``sqlite3`` command-line shell or any SQLite client. The primary
-key is the run key (:func:`modarm.sweep.runs.run_key`); a ``done`` row is never
-overwritten, a ``failed`` row is replaced when the run is retried and succeeds
-(``INSERT ... ON CONFLICT(key) DO UPDATE ... WHERE status = 'failed'``), so a
-run is recorded at most once whatever the engine resubmits.
+key is the run key (:func:`modarm.sweep.runs.run_key`; a benchmark cell's key); a
+``done`` row is never overwritten, a ``failed`` row is replaced when the run is retried
+and succeeds (``INSERT ... ON CONFLICT(key) DO UPDATE ... WHERE status = 'failed'``,
+:func:`upsert_sql`), so a run is recorded at most once whatever the engine resubmits.
 
-Table ``runs``: key, assembly, dof, controller, spec_yaml, params_json, status
-('done' | 'failed'), max_error [rad], rms_error [rad], peak_torque [N.m],
-diverged (0/1), metrics_json, error, wall_time [s], worker, started_at,
-finished_at, recorded_at (ISO 8601 UTC).
+Table ``runs`` (:data:`SCHEMA`, :data:`COLUMNS`): key, assembly, dof, controller,
+spec_yaml, params_json, status ('done' | 'failed'), max_error [rad], rms_error [rad],
+peak_torque [N.m], diverged (0/1), metrics_json, error, wall_time [s], worker,
+started_at, finished_at, recorded_at (ISO 8601 UTC). A store that adds columns
+(the benchmark's, :mod:`modarm.benchmark.store`) is this class with
+:attr:`ResultStore.added_columns`: they are added to an older database when it is
+opened (empty for its rows), so every database of this schema opens in either store.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import sqlite3
 from collections.abc import Iterable
@@ -25,8 +29,9 @@ from modarm.errors import SweepConfigError
 from modarm.sweep.runs import RunResult, RunStatus, RunTask, controller_name, utc_now
 
 SCHEMA_VERSION = "1"
+"""Version of :data:`SCHEMA` (a store with added columns has its own, higher one)."""
 
-_SCHEMA = """
+SCHEMA = """
 CREATE TABLE IF NOT EXISTS runs (
     key          TEXT PRIMARY KEY,
     assembly     TEXT NOT NULL,
@@ -50,8 +55,9 @@ CREATE TABLE IF NOT EXISTS runs (
 CREATE INDEX IF NOT EXISTS runs_dof ON runs (dof, controller);
 CREATE TABLE IF NOT EXISTS meta (name TEXT PRIMARY KEY, value TEXT NOT NULL);
 """
+"""The ``runs`` and ``meta`` tables (``CREATE ... IF NOT EXISTS``)."""
 
-_COLUMNS = (
+COLUMNS = (
     "key",
     "assembly",
     "dof",
@@ -71,18 +77,85 @@ _COLUMNS = (
     "finished_at",
     "recorded_at",
 )
+"""The columns of :data:`SCHEMA`'s ``runs`` table, in order."""
 
-_UPSERT = (
-    f"INSERT INTO runs ({', '.join(_COLUMNS)}) VALUES ({', '.join('?' * len(_COLUMNS))}) "
-    "ON CONFLICT(key) DO UPDATE SET "
-    + ", ".join(f"{c} = excluded.{c}" for c in _COLUMNS if c != "key")
-    + " WHERE runs.status = 'failed'"
-)
+
+def upsert_sql(columns: Iterable[str]) -> str:
+    """The statement that writes one row of ``columns`` (``?`` placeholders in their order):
+    a new key is inserted, a ``failed`` row replaced, a ``done`` row left as it is."""
+    cols = tuple(columns)
+    return (
+        f"INSERT INTO runs ({', '.join(cols)}) VALUES ({', '.join('?' * len(cols))}) "
+        "ON CONFLICT(key) DO UPDATE SET "
+        + ", ".join(f"{c} = excluded.{c}" for c in cols if c != "key")
+        + " WHERE runs.status = 'failed'"
+    )
+
+
+_UPSERT = upsert_sql(COLUMNS)
+
+
+def open_database(
+    path: Path, added: tuple[tuple[str, str], ...] = (), version: str = SCHEMA_VERSION
+) -> sqlite3.Connection:
+    """Open (or create) the results database at ``path``: :data:`SCHEMA`, then the
+    ``added`` columns (name, SQL type) a database lacks; ``meta.schema_version`` is raised
+    to ``version``, never lowered. Schemas only ever add columns, so a database written
+    with a higher version (more columns) opens too, as the table it is.
+
+    Raises:
+        SweepConfigError: ``path`` is a folder; not a SQLite database; or its ``runs``
+            table lacks columns of :data:`COLUMNS` (named).
+    """
+    if path.is_dir():
+        raise SweepConfigError(f"results database '{path}' is a directory, not a file")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        conn = sqlite3.connect(path, timeout=30.0)
+    except sqlite3.DatabaseError as err:
+        raise SweepConfigError(f"'{path}' is not a usable SQLite results database: {err}") from err
+    try:
+        conn.execute("PRAGMA journal_mode=WAL")
+        conn.execute("PRAGMA synchronous=NORMAL")
+        have = [r[1] for r in conn.execute("PRAGMA table_info(runs)")]
+        missing = [c for c in COLUMNS if c not in have]
+        if have and missing:
+            raise SweepConfigError(
+                f"'{path}' has a 'runs' table that is not a results table: it lacks the "
+                f"column(s) {', '.join(missing)}"
+            )
+        conn.executescript(SCHEMA)
+        have = have or list(COLUMNS)
+        row = conn.execute("SELECT value FROM meta WHERE name = 'schema_version'").fetchone()
+        for name, kind in added:
+            if name not in have:
+                conn.execute(f"ALTER TABLE runs ADD COLUMN {name} {kind}")
+        if row is None or _version(row[0]) < _version(version):
+            conn.execute(
+                "INSERT INTO meta (name, value) VALUES ('schema_version', ?) "
+                "ON CONFLICT(name) DO UPDATE SET value = excluded.value",
+                (version,),
+            )
+        conn.commit()
+    except sqlite3.DatabaseError as err:
+        conn.close()
+        raise SweepConfigError(f"'{path}' is not a usable SQLite results database: {err}") from err
+    except SweepConfigError:
+        conn.close()
+        raise
+    return conn
+
+
+def _version(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        return 1 << 30  # not a number this modarm wrote: never lowered
 
 
 @dataclass(frozen=True)
 class RunRow:
-    """One row of the ``runs`` table (metrics are None for failed runs)."""
+    """One row of the ``runs`` table as read back (metrics are None for failed runs)."""
 
     key: str
     assembly: str
@@ -98,32 +171,44 @@ class RunRow:
     worker: str | None
 
 
+def _column(field: str) -> str:
+    """The column of a row field (``metrics`` is stored as ``metrics_json``)."""
+    return "metrics_json" if field == "metrics" else field
+
+
+def _field_value(field: str, value: object) -> object:
+    if value is None:
+        return None
+    if field == "status":
+        return RunStatus(value)
+    if field == "diverged":
+        return bool(value)
+    if field == "metrics":
+        return json.loads(value)
+    return value
+
+
 class ResultStore:
-    """The results database of a sweep (single writer: the sweep client).
+    """The results database (single writer: the client that runs the sweep or suite).
+
+    Subclasses add columns (:attr:`added_columns`, :attr:`schema_version`) and read
+    richer rows (:attr:`row_type`, a :class:`RunRow` with more fields named after
+    columns).
 
     Args:
         path: SQLite file; parent folders are created.
+
+    Raises:
+        SweepConfigError: see :func:`open_database`.
     """
+
+    added_columns: tuple[tuple[str, str], ...] = ()
+    schema_version: str = SCHEMA_VERSION
+    row_type: type = RunRow
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
-        if self.path.is_dir():
-            raise SweepConfigError(f"results database '{self.path}' is a directory, not a file")
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        try:
-            self._conn = sqlite3.connect(self.path, timeout=30.0)
-            self._conn.execute("PRAGMA journal_mode=WAL")
-            self._conn.execute("PRAGMA synchronous=NORMAL")
-            self._conn.executescript(_SCHEMA)
-            self._conn.execute(
-                "INSERT OR IGNORE INTO meta (name, value) VALUES ('schema_version', ?)",
-                (SCHEMA_VERSION,),
-            )
-            self._conn.commit()
-        except sqlite3.DatabaseError as err:
-            raise SweepConfigError(
-                f"'{self.path}' is not a usable SQLite results database: {err}"
-            ) from err
+        self._conn = open_database(self.path, self.added_columns, self.schema_version)
 
     # --- context manager ----------------------------------------------------------------------
 
@@ -139,7 +224,7 @@ class ResultStore:
     # --- writing ------------------------------------------------------------------------------
 
     def record(self, task: RunTask, result: RunResult) -> bool:
-        """Write the result of one run and commit; True if a row was written.
+        """Write the result of one sweep run and commit; True if a row was written.
 
         A ``done`` row already present is left as it is (returns False); a
         ``failed`` row is replaced.
@@ -150,28 +235,31 @@ class ResultStore:
                 f"('{task.assembly}')"
             )
         m = result.metrics
-        values = (
-            task.key,
-            task.assembly,
-            task.dof,
-            controller_name(task.params.controller),
-            task.spec_yaml,
-            task.params.to_json(),
-            result.status.value,
-            None if m is None else m.max_error,
-            None if m is None else m.rms_error,
-            None if m is None else m.peak_torque,
-            None if m is None else int(m.diverged),
-            None if m is None else json.dumps(m.to_dict(), sort_keys=True),
-            result.error,
-            result.wall_time,
-            result.worker,
-            result.started_at,
-            result.finished_at,
-            utc_now(),
-        )
+        row = {
+            "key": task.key,
+            "assembly": task.assembly,
+            "dof": task.dof,
+            "controller": controller_name(task.params.controller),
+            "spec_yaml": task.spec_yaml,
+            "params_json": task.params.to_json(),
+            "status": result.status.value,
+            "max_error": None if m is None else m.max_error,
+            "rms_error": None if m is None else m.rms_error,
+            "peak_torque": None if m is None else m.peak_torque,
+            "diverged": None if m is None else int(m.diverged),
+            "metrics_json": None if m is None else json.dumps(m.to_dict(), sort_keys=True),
+            "error": result.error,
+            "wall_time": result.wall_time,
+            "worker": result.worker,
+            "started_at": result.started_at,
+            "finished_at": result.finished_at,
+            "recorded_at": utc_now(),
+        }
+        return self._write(_UPSERT, tuple(row[c] for c in COLUMNS))
+
+    def _write(self, statement: str, values: tuple) -> bool:
         with self._conn:
-            cur = self._conn.execute(_UPSERT, values)
+            cur = self._conn.execute(statement, values)
         return cur.rowcount == 1
 
     # --- reading ------------------------------------------------------------------------------
@@ -193,40 +281,34 @@ class ResultStore:
         ).fetchone()[0]
 
     def to_dataframe(self):
-        """The whole ``runs`` table as a ``pandas.DataFrame`` (columns as in the module
-        docstring, ordered like :meth:`rows`)."""
+        """The whole ``runs`` table as a ``pandas.DataFrame`` (:func:`runs_frame`)."""
         return runs_frame(self._conn)
 
-    def rows(self) -> list[RunRow]:
-        """Every row, ordered by dof, controller and assembly name."""
+    def rows(self, keys: Iterable[str] | None = None) -> list:
+        """Every row (or those of ``keys``) as :attr:`row_type`, ordered by dof, controller
+        and assembly name."""
+        names = [f.name for f in dataclasses.fields(self.row_type)]
         cur = self._conn.execute(
-            "SELECT key, assembly, dof, controller, status, max_error, rms_error, peak_torque, "
-            "diverged, error, wall_time, worker FROM runs ORDER BY dof, controller, assembly, key"
+            f"SELECT {', '.join(_column(n) for n in names)} FROM runs "
+            "ORDER BY dof, controller, assembly, key"
         )
+        wanted = None if keys is None else set(keys)
         return [
-            RunRow(
-                key=r[0],
-                assembly=r[1],
-                dof=r[2],
-                controller=r[3],
-                status=RunStatus(r[4]),
-                max_error=r[5],
-                rms_error=r[6],
-                peak_torque=r[7],
-                diverged=None if r[8] is None else bool(r[8]),
-                error=r[9],
-                wall_time=r[10],
-                worker=r[11],
-            )
+            self.row_type(**{n: _field_value(n, v) for n, v in zip(names, r, strict=True)})
             for r in cur.fetchall()
+            if wanted is None or r[0] in wanted
         ]
 
 
 def runs_frame(conn: sqlite3.Connection):
-    """The ``runs`` table of an open results database as a ``pandas.DataFrame``."""
+    """The ``runs`` table of an open results database as a ``pandas.DataFrame``: every
+    column it has (:data:`COLUMNS`, then any added ones), ordered by dof, controller,
+    assembly and key."""
     import pandas as pd
 
-    query = f"SELECT {', '.join(_COLUMNS)} FROM runs ORDER BY dof, controller, assembly, key"
+    have = [r[1] for r in conn.execute("PRAGMA table_info(runs)")]
+    cols = [*(c for c in COLUMNS if c in have), *(c for c in have if c not in COLUMNS)]
+    query = f"SELECT {', '.join(cols)} FROM runs ORDER BY dof, controller, assembly, key"
     return pd.read_sql_query(query, conn)
 
 
@@ -235,7 +317,7 @@ def read_runs(path: str | Path):
     is created or changed), as a ``pandas.DataFrame``.
 
     Raises:
-        SweepConfigError: no such file, or not a sweep's results database.
+        SweepConfigError: no such file, or not a results database.
     """
     p = Path(path)
     if not p.is_file():
@@ -247,6 +329,6 @@ def read_runs(path: str | Path):
     try:
         return runs_frame(conn)
     except (sqlite3.DatabaseError, ValueError) as err:  # pandas wraps sqlite errors
-        raise SweepConfigError(f"'{p}' is not a sweep's results database: {err}") from err
+        raise SweepConfigError(f"'{p}' is not a results database: {err}") from err
     finally:
         conn.close()
