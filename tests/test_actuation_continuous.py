@@ -139,7 +139,7 @@ def test_per_joint_noise_of_the_wrong_length_names_the_joints(case):
 
 
 def test_batch_under_a_profile_is_the_single_run(case):
-    from modarm.fast.batch import run_batch
+    from modarm.sim.batch import run_batch
 
     plant = case.robot.plant
     prof = get_profile("hebi", q_noise=1e-4)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from modarm.actuation.metrics import robustness_metrics
+from modarm.studies.metrics import robustness_metrics
 
 
 def test_metrics_closed_forms():

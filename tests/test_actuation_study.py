@@ -10,7 +10,8 @@ import pytest
 
 from modarm.actuation.errors import ActuationConfigError
 from modarm.actuation.profile import ProfileName
-from modarm.actuation.robustness import (
+from modarm.sim.experiments import paper_case
+from modarm.studies.robustness import (
     CONTROLLERS,
     FAIL_ERROR,
     StudySize,
@@ -20,7 +21,6 @@ from modarm.actuation.robustness import (
     run_study,
     write_study,
 )
-from modarm.sim.experiments import paper_case
 
 
 def test_mass_error_plant_scales_every_link_mass():
@@ -84,11 +84,10 @@ def test_steps_are_planned_per_assembly_and_divide_the_control_period():
     sampled run's step divides its control period and keeps the plant accurate,
     |lambda_plant| h <= PLANT_ACCURACY = 1 (lambda_plant = 2.785 / h_max)."""
     from modarm.actuation.profile import get_profile
-    from modarm.actuation.robustness import StudyController, _case, build
-    from modarm.actuation.run import plan_actuated
     from modarm.sim.config import Integrator
     from modarm.sim.stability import RK4_REAL_LIMIT
-    from modarm.sim.step_plan import PLANT_ACCURACY
+    from modarm.sim.step_plan import PLANT_ACCURACY, plan_actuated
+    from modarm.studies.robustness import StudyController, _case, build
 
     case = _case("hebi_A-2084-01")
     fuzzy = build(StudyController.FUZZY, case)

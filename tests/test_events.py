@@ -15,7 +15,7 @@ import pytest
 from conftest import shipped_robot
 
 from modarm.errors import EventError
-from modarm.fast import aba as A
+from modarm.plant import aba as A
 from modarm.plant.urdf_joints import build_model, read_urdf
 from modarm.sim.events import schedule
 from modarm.sim.plant_eval import PinocchioPlant, compiled_plant

@@ -19,10 +19,10 @@ from modarm.cli import main as cli_main
 from modarm.control import ControllerParams
 from modarm.decomposition import Decomposition, LocalSplit, minimax_fit
 from modarm.hinf import OMEGA_FACTOR, hinf_check
-from modarm.hinf.attenuation import scaling_exponent
 from modarm.hinf.run import check_config
 from modarm.results.result import SimulationResult
 from modarm.sim.experiments import COMPARISON, build_controller, paper_case
+from modarm.studies.attenuation import scaling_exponent
 
 CONFIG = "paper_b"
 DURATION = 0.5

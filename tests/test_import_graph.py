@@ -98,7 +98,7 @@ def test_the_core_is_followed_by_imports():
     assert "modarm.sim.dispatch" in graph["modarm.sim.core"]
     assert "modarm.control.law" not in graph["modarm.sim.core"]
     assert "modarm.control.law" in graph["modarm.control.decentralized"]
-    assert "modarm.fast.aba" in graph["modarm.sim.plant_eval"]
+    assert "modarm.plant.aba" in graph["modarm.sim.plant_eval"]
 
 
 def test_no_import_cycle_in_modarm():

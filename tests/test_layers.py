@@ -1,12 +1,9 @@
 """The packages of src/modarm follow the data path: every import between packages points down.
 
-module library -> assembly -> robot and plant -> decomposition | control -> simulation ->
-results -> plots and viewer; the sweep, the studio and the CLI on top. :data:`LAYERS` lists
-the packages from the bottom; a module may import its own package and any package of a
-LOWER layer, never one of its own layer or above. The one layer holding several packages
-that import each other is the simulation (``sim``, ``fast``, ``actuation``: the core's
-actuator/sensor hooks and the compiled plant are called from the loop, the batch and the
-actuator study run the loop); it is listed as such, not hidden.
+module library -> assembly -> robot and plant -> decomposition | control -> results ->
+actuators and sensors -> simulation -> studies; the sweep, the benchmark, the studio and the
+CLI on top. :data:`LAYERS` lists the packages from the bottom; a module may import its own
+package and any package of a LOWER layer, never one of its own layer or above.
 
 The module graph comes from :mod:`test_import_graph` (``ast``, lazy imports included).
 """
@@ -21,24 +18,23 @@ LAYERS: tuple[frozenset[str], ...] = tuple(
         "modarm errors",  # the package root (version) and the exception hierarchy
         "util",  # geometry, safe XML, data paths, atomic writes, worker processes
         "description",  # robot description files: mesh and package resolution, xacro
-        "modules plant fuzzy",  # module library; plant (eq. 1); fuzzy sets
+        "modules plant fuzzy",  # module library; plant (eq. 1) and its compiled ABA; fuzzy sets
         "assembly decomposition control",  # robot; eq. 2-5; laws and references
         "importers results tasks",  # module data -> a library; result type (its file recomputes
         # yd, ydd from the record's reference: results come after control on the data path);
         # real tasks: references from files and task space, run events (on control and plant)
         "viewer",  # drawing a robot / a run (reads result files)
-        "sim fast actuation",  # the simulation (one layer, see the module docstring)
-        "hinf sweep sampled",  # studies built on runs: H-infinity check, the sweep; the
-        # sampled-data design of the law (its drive named by an actuator profile)
+        "actuation",  # actuators and sensors: module data -> profile -> packed arrays, laws
+        "sim",  # the closed loop (compiled driver, batch, step plan, composition of a run)
+        "hinf sweep",  # on runs: the H-infinity check of one run; the sweep over assemblies
+        "studies",  # reproduction, attenuation, robustness: many runs, one report
+        "sampled",  # the sampled-data design of the law (checked by the robustness study)
         "benchmark",  # suites of runs on Dask (the sweep's run status and store schema)
         "studio",  # the browser front-end
         "commands",  # the CLI sub-commands
         "cli",  # the entry point
     )
 )
-
-#: Layers whose packages may import each other (see the module docstring).
-TANGLED = frozenset({"sim", "fast", "actuation"})
 
 
 def _package(module: str) -> str:
@@ -65,7 +61,7 @@ def upward(edges: list[tuple[str, str]]) -> list[str]:
     bad = []
     for name, target in edges:
         a, b = _package(name), _package(target)
-        if a == b or rank[b] < rank[a] or (a in TANGLED and b in TANGLED):
+        if a == b or rank[b] < rank[a]:
             continue
         bad.append(f"{name} -> {target} (layer {rank[a]} {a} -> layer {rank[b]} {b})")
     return bad
@@ -90,13 +86,17 @@ def test_an_upward_import_is_caught():
         ("modarm.plant.plant", "modarm.sim.loop"),  # up
         ("modarm.control.law", "modarm.decomposition.verify"),  # same layer
         ("modarm.sim.loop", "modarm.plant.plant"),  # down: fine
-        ("modarm.sim.core", "modarm.actuation.hooks"),  # the simulation layer: fine
+        ("modarm.actuation.laws", "modarm.sim.core"),  # actuation below the simulation
+        ("modarm.sim.core", "modarm.actuation.hooks"),  # down: fine
+        ("modarm.sim.composition", "modarm.studies.run"),  # the simulation below the studies
         ("modarm.assembly.robot", "modarm.assembly.spec"),  # own package: fine
     ]
     bad = upward(planted)
     assert [b.split(" (")[0] for b in bad] == [
         "modarm.plant.plant -> modarm.sim.loop",
         "modarm.control.law -> modarm.decomposition.verify",
+        "modarm.actuation.laws -> modarm.sim.core",
+        "modarm.sim.composition -> modarm.studies.run",
     ]
 
 

@@ -1,6 +1,6 @@
 """Section IV of the paper: the claim, the step study, eq. (44), the figures and the table.
 
-The 20 s runs use the FAST backend (numba, :mod:`modarm.fast`), which is checked here
+The 20 s runs use the FAST backend (numba, :mod:`modarm.sim.compiled`), which is checked here
 against the REFERENCE loop on the first seconds of both configurations (to 1e-9 rad)
 and in full by the slow-marked :func:`test_paper_claim_reference_backend`.
 
@@ -26,7 +26,7 @@ from modarm.hinf import hinf_check
 from modarm.results.result import SimulationResult
 from modarm.sim import DEFAULT_STEP, Backend, SimulationConfig, simulate
 from modarm.sim.experiments import COMPARISON, build_controller, paper_case
-from modarm.sim.reproduction import BandRun, table_markdown
+from modarm.studies.reproduction import BandRun, table_markdown
 
 CONFIGS = ("paper_a", "paper_b")
 FUZZY = COMPARISON[0]

@@ -20,11 +20,11 @@ import numpy as np
 import pytest
 
 from modarm.actuation.profile import get_profile
-from modarm.actuation.robustness import FAIL_ERROR
 from modarm.sampled.controller import SampledFuzzyController
 from modarm.sampled.deploy import drive_profile, run_row
 from modarm.sim import Backend, SimulationConfig, simulate
 from modarm.sim.experiments import paper_case
+from modarm.studies.robustness import FAIL_ERROR
 
 pytestmark = pytest.mark.slow
 
@@ -56,7 +56,7 @@ def test_plain_and_compiled_paths_agree_under_the_hebi_profile():
     [("paper_a", True), ("paper_b", True), ("arm4", True), ("hebi_A-2085-06", False)],
 )
 def test_design_holds_at_1khz_with_delay_where_the_paper_law_diverges(name, paper_fails):
-    from modarm.actuation.robustness import _case
+    from modarm.studies.robustness import _case
 
     case = _case(name)
     paper = run_row(name, case, "hebi", "fuzzy", DURATION, SETTLE)

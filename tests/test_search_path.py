@@ -116,8 +116,8 @@ def test_sweep_reads_the_inventorys_library_list(lab, tmp_path, capsys):
 
 
 def test_studio_and_the_study_take_the_folders(lab, tmp_path):
-    from modarm.actuation.robustness import _case
     from modarm.commands.studio import add_arguments
+    from modarm.studies.robustness import _case
     from modarm.studio.library_sets import SEARCH_PATH, discover_sets
     from modarm.studio.session import StudioSession
 

@@ -133,7 +133,7 @@ def test_results_roundtrip_and_record(paper_a, tmp_path):
 
 
 def test_model_the_compiled_plant_cannot_run_falls_back_with_a_note(paper_a, monkeypatch, capsys):
-    from modarm.fast import aba
+    from modarm.plant import aba
 
     def refuse(model):
         raise aba.UnsupportedJointError("test: no compiled plant")

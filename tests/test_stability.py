@@ -233,6 +233,6 @@ def test_reproduce_auto_step_is_the_papers():
     """`modarm reproduce --step auto` (the default) keeps the paper's 5e-5 s on both
     configurations: the reproduction is unchanged."""
     from modarm.sim.config import DEFAULT_STEP
-    from modarm.sim.reproduction import auto_step
+    from modarm.studies.reproduction import auto_step
 
     assert auto_step(["paper_a", "paper_b"], 20.0) == DEFAULT_STEP == 5e-5

@@ -24,7 +24,7 @@ from modarm.cli import main  # noqa: E402
 from modarm.control import ControllerKind, GainSet  # noqa: E402
 from modarm.control.trajectories import SumOfSines  # noqa: E402
 from modarm.errors import EventError  # noqa: E402
-from modarm.fast import aba as A  # noqa: E402
+from modarm.plant import aba as A  # noqa: E402
 from modarm.sim import Backend, SimulationConfig, simulate  # noqa: E402
 from modarm.sim.events import schedule  # noqa: E402
 from modarm.sim.experiments import ControllerChoice, make_controller  # noqa: E402

@@ -72,7 +72,7 @@ def _case(name: str):
 
 def _config(plant, ctrl, duration: float) -> SimulationConfig:
     """The run's settings with the step and integrator of ``modarm simulate``'s planner."""
-    from modarm.actuation.run import plan_actuated
+    from modarm.sim.step_plan import plan_actuated
 
     plan = plan_actuated(plant, ctrl, None, duration)
     return SimulationConfig(

@@ -15,7 +15,7 @@ computed torque with K = [4, 10] and with the fair gains), and writes to ``--out
 * ``table.md`` and ``table.json``: per configuration and controller, max |e| and RMS e
   over [5, 20] s per joint, |e| at t = 1, 2, 5, 10, 20 s, peak torque, 2 significant
   digits; the fuzzy rows with the band over h, h/2, h/4 and the membership variants
-  (:mod:`modarm.sim.reproduction`; ``--no-band`` skips those runs).
+  (:mod:`modarm.studies.reproduction`; ``--no-band`` skips those runs).
 
 Steps and backends: the fuzzy controller runs at ``--step`` (default
 :data:`~modarm.sim.config.DEFAULT_STEP`, 5e-5 s) on ``--backend`` (default FAST);
@@ -43,7 +43,7 @@ from modarm.sim.experiments import (
     ControllerKind,
     paper_case,
 )
-from modarm.sim.reproduction import (
+from modarm.studies.reproduction import (
     auto_step,
     band_tasks,
     paper_band_run,

@@ -241,7 +241,7 @@ def plot_attenuation(data: dict, path: str | Path, title: str = "") -> Path:
     window, with the bound gain = rho.
 
     Args:
-        data: the ``attenuation.json`` content (:func:`modarm.hinf.attenuation.summary`).
+        data: the ``attenuation.json`` content (:func:`modarm.studies.attenuation.summary`).
     """
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7.5, 4.2))

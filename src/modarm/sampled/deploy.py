@@ -6,7 +6,7 @@ the one-period computation delay) the paper's parameters (``fuzzy``), the design
 (the robustness study's ``ct_fair_mass+20%``), and the design's own continuous-time ideal
 run (the profile ``ideal``, same numbers): max |e| after settling and the fraction of
 samples at the torque limit, from the robustness study's own runner and metrics
-(:func:`modarm.actuation.robustness.run_cell`'s parts), so both tables measure alike.
+(:func:`modarm.studies.robustness.run_cell`'s parts), so both tables measure alike.
 
 Run: ``python -m modarm.sampled.deploy [--duration 10] [--settle 5] [--assemblies ...]
 [--profiles ...] [--hebi-rotor J_m ...]`` prints the markdown table (the benchmark engine had
@@ -50,8 +50,8 @@ class Row:
 
 
 def _cases(names, hebi_rotors):
-    from modarm.actuation.robustness import _case
     from modarm.sampled.drives import with_hebi_rotors
+    from modarm.studies.robustness import _case
 
     for name in names:
         case = _case(name)
@@ -66,10 +66,11 @@ def _cases(names, hebi_rotors):
 def run_row(label: str, case, profile_name: str, controller: str, duration: float, settle: float):
     """One cell of the table (module docstring)."""
     from modarm.actuation.joints import joint_actuators
-    from modarm.actuation.metrics import robustness_metrics
-    from modarm.actuation.robustness import StudyController, build
-    from modarm.actuation.run import plan_actuated, run_actuated
     from modarm.sampled.controller import SampledFuzzyController
+    from modarm.sim.step_plan import plan_actuated
+    from modarm.studies.metrics import robustness_metrics
+    from modarm.studies.robustness import StudyController, build
+    from modarm.studies.run import run_actuated
 
     drive = drive_profile(profile_name)
     if controller == "fuzzy_sampled@ideal":
@@ -119,7 +120,7 @@ def table(rows: list[Row]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from modarm.actuation.robustness import default_assemblies
+    from modarm.studies.robustness import default_assemblies
 
     ap = argparse.ArgumentParser(prog="python -m modarm.sampled.deploy", description=__doc__)
     ap.add_argument("--duration", type=float, default=10.0)

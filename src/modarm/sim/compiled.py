@@ -43,7 +43,7 @@ import numpy as np
 
 from modarm.control.kernel import is_kernel
 from modarm.errors import ControllerKernelError
-from modarm.fast import aba as A
+from modarm.plant import aba as A
 from modarm.sim import dispatch
 
 CORE_MODULES = (
@@ -65,7 +65,7 @@ CORE_MODULES = (
     "modarm.sim.plant_eval",
     "modarm.sim.recording",
     "modarm.sim.compiled",
-    "modarm.fast.aba",
+    "modarm.plant.aba",
     "modarm.actuation.hooks",
     "modarm.actuation.laws",
     "modarm.actuation.layout",

@@ -7,7 +7,7 @@ configuration; then the run. The command line and the studio both call this.
    assemblies, a file of joint samples or a task-space path solved by IK; ``q0``);
 2. the controller (:func:`~modarm.sim.experiments.build_controller`, the gains of
    eq. (30) and the robust modification from :class:`RunOptions`);
-3. the step and integrator (:func:`~modarm.actuation.run.plan_actuated`: the stability
+3. the step and integrator (:func:`~modarm.sim.step_plan.plan_actuated`: the stability
    estimate, the profile's control period);
 4. the :class:`~modarm.sim.SimulationConfig`, checked to fit in memory.
 
@@ -21,7 +21,6 @@ import math
 from dataclasses import dataclass
 
 from modarm.actuation.profile import ActuatorProfile, get_profile
-from modarm.actuation.run import plan_actuated
 from modarm.control import ControllerParams, GainSet, RobustModification
 from modarm.control.spline import Interpolation
 from modarm.control.trajectories import ReferenceKind
@@ -42,7 +41,7 @@ from modarm.sim.experiments import (
     robot_case,
     run_case,
 )
-from modarm.sim.step_plan import WALL_BUDGET_S, StepPlan
+from modarm.sim.step_plan import WALL_BUDGET_S, StepPlan, plan_actuated
 
 
 @dataclass(frozen=True)

@@ -48,7 +48,7 @@ class ControlMode(enum.Enum):
 class Backend(enum.Enum):
     """How the one loop of :mod:`modarm.sim.driver` runs.
 
-    ``FAST`` (default): compiled with numba, the compiled plant (:mod:`modarm.fast.aba`);
+    ``FAST`` (default): compiled with numba, the compiled plant (:mod:`modarm.plant.aba`);
     a model it does not cover runs on the plain path with a printed note.
     ``REFERENCE``: the same functions as plain Python with ``pinocchio.aba`` (to read,
     step and debug; about 100x slower). Both give the same run to rounding.

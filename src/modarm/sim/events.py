@@ -5,10 +5,10 @@ each a step k_e (the event acts at t_e = k_e h, at a step boundary, so no integr
 straddles it) and an in-place change of the simulated plant's tables:
 
 * payload: the spatial inertia of the frame's parent body, Y_i += ^iX_f^* Y_p ^fX_i: the
-  36 entries ``fm[i, M_I6:]`` of the compiled plant (:mod:`modarm.fast.aba`), or
+  36 entries ``fm[i, M_I6:]`` of the compiled plant (:mod:`modarm.plant.aba`), or
   ``model.inertias[i]`` of the plain path's own copy of the model;
 * friction: ``damping[j]`` / ``coulomb[j]`` (arrays on the compiled path, lists on the plain);
-* wrench: the plant's external-wrench table ``ext`` (:mod:`modarm.fast.aba`, E_*; the same
+* wrench: the plant's external-wrench table ``ext`` (:mod:`modarm.plant.aba`, E_*; the same
   table on both paths), written whole at each edge of every pulse (t_on = k_on h and
   t_off = k_off h): the sum of the pulses acting over [k, next edge), all zeros (every
   row off, so the ABA skips it) once none acts. The compiled ABA applies it in its pass
@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from modarm.errors import EventError
-from modarm.fast import aba as A
+from modarm.plant import aba as A
 from modarm.tasks.events import (
     FrictionEvent,
     PayloadEvent,

@@ -32,7 +32,7 @@ from modarm.errors import (
     SimulationDivergedError,
     SimulationError,
 )
-from modarm.fast.aba import UnsupportedJointError
+from modarm.plant.aba import UnsupportedJointError
 from modarm.plant.joint_limits import joint_limits
 from modarm.results.result import CHECK_TIMES, error_window
 from modarm.sim import core as C

@@ -2,12 +2,12 @@
 
 Two plant objects, one interface (``plant.n``, ``plant.damping``, ``plant.coulomb``):
 
-* :class:`CompiledPlant` - the model flattened for :mod:`modarm.fast.aba` (numba typed);
+* :class:`CompiledPlant` - the model flattened for :mod:`modarm.plant.aba` (numba typed);
 * :class:`PinocchioPlant` - the Pinocchio model itself
   (a :class:`modarm.control.model.ModelTable`, the form a controller's own model has too),
   for the plain-Python path and for models the compiled kernels do not cover.
 
-Both carry the external-wrench table ``ext`` (n, :data:`modarm.fast.aba.E_SIZE`): the
+Both carry the external-wrench table ``ext`` (n, :data:`modarm.plant.aba.E_SIZE`): the
 wrenches acting on the bodies now (a wrench pulse writes it at its edges,
 :mod:`modarm.sim.events`). The compiled ABA applies it in its pass 1; the plain path turns
 it into ``fext`` (one ``pinocchio.Force`` per joint, in the joint's frame) for
@@ -30,17 +30,17 @@ from numba import types
 from numba.extending import overload
 
 from modarm.control.model import ModelTable, inverse_dynamics
-from modarm.fast import aba as A
+from modarm.plant import aba as A
 
 
 class CompiledPlant(NamedTuple):
-    """The plant for compiled code (arrays of :class:`modarm.fast.aba.CompiledModel`).
+    """The plant for compiled code (arrays of :class:`modarm.plant.aba.CompiledModel`).
 
     Attributes:
         n: joints. parent, kind, fm, gravity: the flattened model.
         damping, coulomb: joint friction b_i [N.m.s/rad], c_i [N.m], (n,).
         wk, acc: work of the compiled kernels (one plant per thread).
-        ext: external wrenches on the bodies, (n, E_SIZE) (:mod:`modarm.fast.aba`).
+        ext: external wrenches on the bodies, (n, E_SIZE) (:mod:`modarm.plant.aba`).
     """
 
     n: int
@@ -68,7 +68,7 @@ def compiled_plant(model: pin.Model, damping: object, coulomb: object) -> Compil
     """:class:`CompiledPlant` of ``model``.
 
     Raises:
-        modarm.fast.aba.UnsupportedJointError: a joint the compiled kernels do not cover.
+        modarm.plant.aba.UnsupportedJointError: a joint the compiled kernels do not cover.
     """
     cm = A.compile_model(model)
     return CompiledPlant(
@@ -124,7 +124,7 @@ def compiled_tables(tables: object) -> object:
     depth, replaced by its :class:`CompiledPlant`.
 
     Raises:
-        modarm.fast.aba.UnsupportedJointError: a model the compiled kernels do not cover.
+        modarm.plant.aba.UnsupportedJointError: a model the compiled kernels do not cover.
     """
     if isinstance(tables, ModelTable):
         return compiled_plant(tables.model, tables.damping, tables.coulomb)
@@ -138,7 +138,7 @@ def _is_compiled(plant) -> bool:
 
 
 def _overload_compiled(py_func, kernel) -> None:
-    """Register ``kernel`` (fast/aba.py) as the compiled implementation of ``py_func``."""
+    """Register ``kernel`` (:mod:`modarm.plant.aba`) as the compiled version of ``py_func``."""
 
     @overload(py_func, jit_options={"error_model": "numpy"})
     def _compiled(plant, y, v, out):

@@ -8,11 +8,11 @@ from collections.abc import Sequence
 import numpy as np
 
 from modarm.actuation.profile import ActuatorProfile
-from modarm.actuation.setup import actuation_setup
 from modarm.control.base import Controller
 from modarm.errors import DimensionError, SimulationDivergedError
 from modarm.plant.plant import Plant
 from modarm.results.result import SimulationResult, package_versions
+from modarm.sim.actuation_setup import actuation_setup
 from modarm.sim.callback import PythonCallback
 from modarm.sim.config import SimulationConfig
 from modarm.sim.events import schedule

@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from modarm.actuation.profile import ActuatorProfile
 from modarm.errors import SimulationError
 from modarm.sim.config import BASELINE_STEP, Integrator
 from modarm.sim.stability import RK4_REAL_LIMIT, StiffnessEstimate
@@ -294,3 +295,41 @@ def plan_run(plant, controller, duration: float, *, announce=print, **options) -
         for w in plan.warnings:
             announce(f"warning: {w}")
     return plan
+
+
+def profile_period(profile: ActuatorProfile | None) -> float | None:
+    """The control period [s] a run under ``profile`` has (None: continuous control)."""
+    if profile is None or profile.is_ideal:
+        return None
+    return profile.control_period
+
+
+def plan_actuated(
+    plant,
+    controller,
+    profile: ActuatorProfile | None,
+    duration: float,
+    *,
+    control_period: float | None = None,
+    announce=None,
+    **options,
+):
+    """The :class:`StepPlan` of a run under ``profile``, as the robustness study and
+    ``modarm simulate`` plan it: at the profile's control period (or
+    ``control_period`` [s], the core's own sampled mode, when the profile has none), so the
+    period is a multiple of the step; with a continuous torque lag an automatic integrator
+    is RK4 (the lag's states are not in the stiff integrator's implicit part).
+
+    Args:
+        announce: as :func:`plan_run` (None: nothing printed).
+        options: the other options of :func:`plan_run` (step, integrator, budget).
+    """
+    period = profile_period(profile)
+    if period is None:
+        period = control_period
+    lag = profile is not None and profile.continuous_lag
+    if lag and options.get("integrator", Integrator.AUTO) is Integrator.AUTO:
+        options["integrator"] = Integrator.RK4
+    return plan_run(
+        plant, controller, duration, control_period=period, announce=announce, **options
+    )

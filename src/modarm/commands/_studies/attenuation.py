@@ -2,7 +2,7 @@
 
 For each configuration and rho (r = 2 rho^2, everything else the paper's) a 20 s run of the
 fuzzy controller (step scaled with r, :func:`modarm.hinf.run.check_config`), then
-:func:`modarm.hinf.attenuation.write_study`: ``DIR/attenuation.json`` (one entry per
+:func:`modarm.studies.attenuation.write_study`: ``DIR/attenuation.json`` (one entry per
 configuration and rho with the gain and both norms on [0, T], [5, T], [10, T]),
 ``DIR/attenuation.md`` (the table) and ``DIR/fig_attenuation.png``.
 """
@@ -13,9 +13,9 @@ import argparse
 from pathlib import Path
 
 from modarm.errors import ControllerConfigError, SimulationError
-from modarm.hinf.attenuation import ATTENUATION_LEVELS, run_point, table_markdown, write_study
 from modarm.sim import DEFAULT_STEP, Backend
 from modarm.sim.experiments import PAPER_CONFIGS
+from modarm.studies.attenuation import ATTENUATION_LEVELS, run_point, table_markdown, write_study
 from modarm.util.parallel import map_tasks
 
 NAME = "attenuation"

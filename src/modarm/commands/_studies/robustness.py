@@ -1,6 +1,6 @@
 """``modarm study robustness``: the controllers under real drives and sensors.
 
-Runs :func:`modarm.actuation.robustness.run_study` (profiles, then the control period and
+Runs :func:`modarm.studies.robustness.run_study` (profiles, then the control period and
 noise sweeps until each controller fails) and writes ``DIR/robustness.md`` (tables),
 ``DIR/robustness.json`` (every cell) and ``DIR/robustness_{period,noise,torque}.png``.
 The default size runs in minutes on 2 cores (5 s runs, errors after 3 s: the fair
@@ -15,8 +15,8 @@ import sys
 
 from modarm.actuation.errors import ActuationConfigError
 from modarm.actuation.profile import ProfileName, profile_names
-from modarm.actuation.robustness import NOISES, PERIODS, StudySize, run_study, write_study
 from modarm.commands._library import add_modules_option
+from modarm.studies.robustness import NOISES, PERIODS, StudySize, run_study, write_study
 
 NAME = "robustness"
 HELP = "the controllers under the actuator/sensor profiles, control-period and noise sweeps"
@@ -125,8 +125,8 @@ def size_from_args(args: argparse.Namespace) -> StudySize:
         from modarm.actuation.profile import get_profile
 
         profiles = tuple(get_profile(p).name for p in args.profiles)
-    from modarm.actuation.robustness import UserController
     from modarm.control import registry
+    from modarm.studies.robustness import UserController
 
     own = tuple(registry.parse_params(args.param).items())
     for name in args.controller:
@@ -152,7 +152,7 @@ def size_from_args(args: argparse.Namespace) -> StudySize:
 
     size = replace(size, **kw)
     if args.full and not sweep:
-        from modarm.actuation.robustness import default_assemblies
+        from modarm.studies.robustness import default_assemblies
 
         size = replace(size, sweep_assemblies=default_assemblies())
     return size

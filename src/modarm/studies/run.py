@@ -11,48 +11,7 @@ from __future__ import annotations
 
 from modarm.actuation.profile import ActuatorProfile
 from modarm.errors import SimulationDivergedError
-
-
-def profile_period(profile: ActuatorProfile | None) -> float | None:
-    """The control period [s] a run under ``profile`` has (None: continuous control)."""
-    if profile is None or profile.is_ideal:
-        return None
-    return profile.control_period
-
-
-def plan_actuated(
-    plant,
-    controller,
-    profile: ActuatorProfile | None,
-    duration: float,
-    *,
-    control_period: float | None = None,
-    announce=None,
-    **options,
-):
-    """The :class:`~modarm.sim.step_plan.StepPlan` of a run under ``profile``, as the
-    robustness study and ``modarm simulate`` plan it: at the profile's control period (or
-    ``control_period`` [s], the core's own sampled mode, when the profile has none), so the
-    period is a multiple of the step; with a continuous torque lag an automatic integrator
-    is RK4 (the lag's states are not in the stiff integrator's implicit part).
-
-    Args:
-        announce: as :func:`~modarm.sim.step_plan.plan_run` (None: nothing printed).
-        options: the other options of :func:`~modarm.sim.step_plan.plan_run` (step,
-            integrator, budget).
-    """
-    from modarm.sim.config import Integrator
-    from modarm.sim.step_plan import plan_run
-
-    period = profile_period(profile)
-    if period is None:
-        period = control_period
-    lag = profile is not None and profile.continuous_lag
-    if lag and options.get("integrator", Integrator.AUTO) is Integrator.AUTO:
-        options["integrator"] = Integrator.RK4
-    return plan_run(
-        plant, controller, duration, control_period=period, announce=announce, **options
-    )
+from modarm.sim.step_plan import plan_actuated
 
 
 def run_actuated(
@@ -68,7 +27,7 @@ def run_actuated(
 
     Args:
         plan: the run's :class:`~modarm.sim.step_plan.StepPlan` (None:
-            :func:`plan_actuated`).
+            :func:`~modarm.sim.step_plan.plan_actuated`).
 
     Returns:
         (result, None, plan), or (the partial result, the divergence message, plan).

@@ -34,8 +34,8 @@ from pathlib import Path
 import numpy as np
 
 from modarm.actuation.joints import joint_actuators
-from modarm.actuation.metrics import robustness_metrics
 from modarm.actuation.profile import ActuatorProfile, ProfileName, get_profile
+from modarm.studies.metrics import robustness_metrics
 
 FAIL_ERROR = 0.1
 """A run whose max |e| after settling exceeds this [rad] has failed."""
@@ -100,7 +100,7 @@ class StudySize:
         controllers: more controllers, each a :class:`UserController` (``--controller``).
 
     The step and the integrator of every run are planned per assembly, controller and
-    control period (:func:`modarm.actuation.run.plan_actuated`), not fixed: the paper's
+    control period (:func:`modarm.sim.step_plan.plan_actuated`), not fixed: the paper's
     5e-5 s is beyond RK4's stability bound on light links (the HEBI kit's X5 wrist).
     """
 
@@ -235,7 +235,8 @@ def run_cell(
     ``plans``: a cache of step plans by (assembly, controller, control period) (the plan
     depends on nothing else of the profile).
     """
-    from modarm.actuation.run import plan_actuated, profile_period, run_actuated
+    from modarm.sim.step_plan import plan_actuated, profile_period
+    from modarm.studies.run import run_actuated
 
     ctrl = build(kind, case)
     key = (case.name, kind, profile_period(profile))

@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 from modarm.assembly.robot import load_robot
-from modarm.fast.aba import (
+from modarm.plant.aba import (
     UnsupportedJointError,
     compile_model,
     forward_dynamics,

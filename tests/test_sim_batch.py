@@ -12,9 +12,9 @@ from modarm.control.decentralized import DecentralizedController
 from modarm.control.params import ControllerParams
 from modarm.control.trajectories import SumOfSines, paper_reference_a
 from modarm.errors import DimensionError, SimulationDivergedError
-from modarm.fast.batch import run_batch
 from modarm.results.result import ARRAYS, SENSED_ARRAYS, SimulationResult
 from modarm.sim import SimulationConfig, simulate
+from modarm.sim.batch import run_batch
 from modarm.util.paths import ASSEMBLIES_DIR
 
 

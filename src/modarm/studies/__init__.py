@@ -1,0 +1,13 @@
+"""Studies built on runs of the simulation: each composes many runs and writes a report.
+
+* :mod:`modarm.studies.reproduction`: Section IV of the paper, the error figures as a band
+  over steps and membership variants (``modarm reproduce``);
+* :mod:`modarm.studies.attenuation`: rho as an attenuation level, the measured L2 gain
+  from w to e against rho (``modarm study attenuation``);
+* :mod:`modarm.studies.robustness`: the same controllers under real drives and sensors
+  (``modarm study robustness``), with its per-run figures (:mod:`modarm.studies.metrics`)
+  and its runner (:mod:`modarm.studies.run`).
+
+The package sits above the simulation (:mod:`modarm.sim`) and the H-infinity check
+(:mod:`modarm.hinf`) on the data path: it imports them, they never import it.
+"""
