@@ -9,10 +9,10 @@ LocalCluster of worker processes by default, or a scheduler's address), and
 2. registers the suite's context with the scheduler once (the module libraries and
    assembly sources: every worker receives it once, :mod:`modarm.benchmark.context`;
    a task carries only its cell);
-3. plans each distinct run of those cells once (:func:`~modarm.benchmark.work.plan_task`,
-   on the workers), then composes every cell with its plan on the client and checks its
-   events, so that a combination that cannot run is a :class:`~modarm.errors.SuiteError`
-   naming the cell *before any run is submitted*;
+3. plans each distinct run of those cells once on the workers, each plan task composing
+   every cell of its plan with it and checking its events
+   (:func:`~modarm.benchmark.work.plan_task`), so that a combination that cannot run is a
+   :class:`~modarm.errors.SuiteError` naming the cell *before any run is submitted*;
 4. submits the runs in the order of the report's tables (:func:`table_order`) and writes
    each result as its future completes (``as_completed``): the store has one writer and a
    result is on disk as soon as it exists.
@@ -38,7 +38,7 @@ from modarm.benchmark.context import ContextPlugin
 from modarm.benchmark.prepare import PreparedSuite
 from modarm.benchmark.store import ResultStore, StoredRun
 from modarm.benchmark.work import TaskOutcome, plan_task, run_task
-from modarm.errors import ModarmError, SuiteError
+from modarm.errors import SuiteError
 from modarm.sweep.engine import connect as connect  # the one Dask connection, re-exported
 from modarm.sweep.runs import RunStatus, utc_now
 
@@ -54,8 +54,8 @@ class SuiteOutcome:
         planned: distinct runs planned. recorded: rows written by this call; ``done``,
             ``failed``: of those, how many per status.
         timings: [s] of the engine's phases: ``register`` (context to the scheduler),
-            ``plan`` (the plan tasks, wall), ``check`` (composing every cell on the
-            client), ``run`` (submit to the last result), ``store`` (writing rows).
+            ``plan`` (the plan tasks with their checks, wall), ``run`` (submit to the last
+            result), ``store`` (writing rows).
         context_bytes: size of the context each worker received once.
     """
 
@@ -95,23 +95,28 @@ def _gather(client, submitted: dict) -> Iterator[tuple[object, TaskOutcome]]:
 
 def plan_cells(client, prepared: PreparedSuite, cells: list[Cell]) -> dict[str, object]:
     """The step plan of every distinct run of ``cells`` (plan key -> StepPlan), made on the
-    workers.
+    workers, each task also checking every cell of its plan with it
+    (:func:`~modarm.benchmark.work.plan_task`).
 
     Raises:
-        SuiteError: the cells whose run cannot be composed, each named with its error.
+        SuiteError: the cells that cannot run, each named with its error.
     """
-    first: dict[str, Cell] = {}
+    groups: dict[str, list[Cell]] = {}
     for c in cells:
-        first.setdefault(c.plan_key, c)
+        groups.setdefault(c.plan_key, []).append(c)
+    by_key = {c.key: c for c in cells}
     digest = prepared.context.digest
     submitted = {
-        client.submit(plan_task, digest, c, key=f"modarm-plan-{k}", pure=False): c
-        for k, c in first.items()
+        client.submit(
+            plan_task, digest, group[0], tuple(group[1:]), key=f"modarm-plan-{k}", pure=False
+        ): group[0]
+        for k, group in groups.items()
     }
     plans, problems = {}, []
     for cell, out in _gather(client, submitted):
         if out.ok:
-            plans[cell.plan_key] = out.value
+            plans[cell.plan_key] = out.value.plan
+            problems += [_cell_error(prepared, by_key[k], text) for k, text in out.value.problems]
         else:
             problems.append(_cell_error(prepared, cell, out.error or ""))
     if problems:
@@ -122,37 +127,6 @@ def plan_cells(client, prepared: PreparedSuite, cells: list[Cell]) -> dict[str, 
 def _cell_error(prepared: PreparedSuite, cell: Cell, text: str) -> SuiteError:
     first = text.strip().splitlines()[0] if text.strip() else "failed"
     return SuiteError(f"cell {cell.label}: {first}", source=prepared.suite.source)
-
-
-def check_cells(prepared: PreparedSuite, cells: list[Cell], plans: dict) -> None:
-    """Compose every cell with its plan on the client and check its events (as
-    ``modarm simulate`` does before it runs).
-
-    Raises:
-        SuiteError: every cell that cannot run, named.
-    """
-    from modarm.sim.composition import compose_run
-    from modarm.sim.events import schedule
-
-    problems = []
-    for cell in cells:
-        a = prepared.assembly(cell.assembly)
-        try:
-            composed = compose_run(
-                a.robot, cell.options, source=a.source.stem, plan=plans[cell.plan_key]
-            )
-            schedule(  # a bad event is named here, before any cell runs
-                cell.options.events,
-                a.robot.plant,
-                composed.config.step,
-                composed.config.n_steps,
-                tool_frame=a.robot.tool_frame,
-                allow_overload=cell.options.allow_overload,
-            )
-        except ModarmError as err:
-            problems.append(_cell_error(prepared, cell, str(err)))
-    if problems:
-        raise SuiteError.collect(problems, source=prepared.suite.source)
 
 
 def stored_run(prepared: PreparedSuite, cell: Cell, out: TaskOutcome) -> StoredRun:
@@ -245,9 +219,6 @@ def run_suite(
     w = time.perf_counter()
     plans = plan_cells(client, prepared, todo)
     timings["plan"] = time.perf_counter() - w
-    w = time.perf_counter()
-    check_cells(prepared, todo, plans)
-    timings["check"] = time.perf_counter() - w
     say(f"running {len(todo)} cell(s)")
     digest = prepared.context.digest
     w = time.perf_counter()

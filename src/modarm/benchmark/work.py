@@ -2,7 +2,8 @@
 
 Both compose the run with :func:`modarm.sim.composition.compose_run`, the composition of
 ``modarm simulate`` (the engine writes none of its own): :func:`plan_task` composes it
-with the step planner and returns the plan; :func:`run_task` composes the cell with
+with the step planner and checks every cell of that plan with it (:func:`check_cell`),
+returning the plan and the cells that cannot run; :func:`run_task` composes the cell with
 that plan, runs it and measures it (:func:`modarm.benchmark.metrics.cell_metrics`).
 Neither raises for a problem of the run itself: it is the task's result
 (:class:`TaskOutcome` with its error), so a bad cell never stops a suite.
@@ -65,16 +66,59 @@ def _now() -> str:
     return utc_now()
 
 
-def plan_task(digest: str, cell: Cell) -> TaskOutcome:
-    """Compose ``cell`` with the step planner (nothing runs); the outcome's value is its
-    :class:`~modarm.sim.step_plan.StepPlan`."""
+@dataclass(frozen=True)
+class CheckedPlan:
+    """What a plan task returns: the plan, and the cells of that plan that cannot run.
+
+    Attributes:
+        plan: the :class:`~modarm.sim.step_plan.StepPlan`.
+        problems: (cell key, error text) of each cell whose run cannot be composed with
+            the plan or whose events cannot be scheduled.
+    """
+
+    plan: object
+    problems: tuple[tuple[str, str], ...] = ()
+
+
+def check_cell(robot, cell: Cell, stem: str, plan) -> None:
+    """Compose ``cell`` with ``plan`` and schedule its events, as ``modarm simulate`` does
+    before it runs (nothing runs).
+
+    Raises:
+        ModarmError: the cell cannot run (a bad combination, an event it cannot apply).
+    """
+    from modarm.sim.composition import compose_run
+    from modarm.sim.events import schedule
+
+    composed = compose_run(robot, cell.options, source=stem, plan=plan)
+    schedule(  # a bad event is named here, before any cell runs
+        cell.options.events,
+        robot.plant,
+        composed.config.step,
+        composed.config.n_steps,
+        tool_frame=robot.tool_frame,
+        allow_overload=cell.options.allow_overload,
+    )
+
+
+def plan_task(digest: str, cell: Cell, others: tuple[Cell, ...] = ()) -> TaskOutcome:
+    """Compose ``cell`` with the step planner (nothing runs), then check it and ``others``
+    (the cells that share its plan key) with that plan (:func:`check_cell`); the
+    outcome's value is a :class:`CheckedPlan`."""
+    from modarm.errors import ModarmError
     from modarm.sim.composition import compose_run
 
     started, c0, w0 = _now(), time.process_time(), time.perf_counter()
     try:
+        sources = context_of(digest).sources
         robot = worker_robot(digest, cell.assembly)
-        stem = context_of(digest).sources[cell.assembly].stem
-        composed = compose_run(robot, cell.options, source=stem)
+        plan = compose_run(robot, cell.options, source=sources[cell.assembly].stem).plan
+        problems = []
+        for c in (cell, *others):
+            try:
+                check_cell(worker_robot(digest, c.assembly), c, sources[c.assembly].stem, plan)
+            except ModarmError as err:
+                problems.append((c.key, str(err)))
     except Exception as err:  # noqa: BLE001 - the task's result, see the module docstring
         return TaskOutcome(
             cell.plan_key,
@@ -88,9 +132,8 @@ def plan_task(digest: str, cell: Cell) -> TaskOutcome:
             _now(),
         )
     t = {"cpu": time.process_time() - c0, "plan": time.perf_counter() - w0}
-    return TaskOutcome(
-        cell.plan_key, True, composed.plan, None, None, t, worker_name(), started, _now()
-    )
+    value = CheckedPlan(plan, tuple(problems))
+    return TaskOutcome(cell.plan_key, True, value, None, None, t, worker_name(), started, _now())
 
 
 def run_task(digest: str, cell: Cell, plan) -> TaskOutcome:

@@ -101,6 +101,10 @@ def run(args: argparse.Namespace) -> int:
             f"{result.total} cells: {result.skipped} already in {db}, {result.recorded} recorded "
             f"({result.done} done, {result.failed} failed)"
         )
+        if result.timings:
+            print(
+                "engine phases [s]: " + ", ".join(f"{k} {v:.1f}" for k, v in result.timings.items())
+            )
     elif not db.is_file():
         from modarm.errors import SuiteError
 
