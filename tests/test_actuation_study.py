@@ -14,18 +14,21 @@ from modarm.sim.experiments import paper_case
 from modarm.studies.robustness import (
     CONTROLLERS,
     FAIL_ERROR,
+    StudyController,
     StudySize,
     UserController,
     build,
-    mass_error_plant,
     run_study,
     write_study,
 )
 
 
-def test_mass_error_plant_scales_every_link_mass():
-    plant = paper_case("paper_a").robot.plant
-    wrong = mass_error_plant(plant, 1.2)
+def test_computed_torque_believes_every_link_mass_20_percent_too_large():
+    case = paper_case("paper_a")
+    plant = case.robot.plant
+    ctrl = build(StudyController.CT_MASS_ERROR, case)
+    assert ctrl.label == "ct_fair_mass+20%" and ctrl.model is not plant
+    wrong = ctrl.model
     for a, b in zip(plant.model.inertias[1:], wrong.model.inertias[1:], strict=True):
         assert abs(b.mass - 1.2 * a.mass) <= 1e-12 * a.mass
     assert abs(wrong.total_mass - 1.2 * plant.total_mass) < 1e-9

@@ -5,12 +5,12 @@ the one-period computation delay) the paper's parameters (``fuzzy``), the design
 (``fuzzy_sampled``, designed for that same drive), computed torque on a +20 % mass model
 (the robustness study's ``ct_fair_mass+20%``), and the design's own continuous-time ideal
 run (the profile ``ideal``, same numbers): max |e| after settling and the fraction of
-samples at the torque limit, from the robustness study's own runner and metrics
-(:func:`modarm.studies.robustness.run_cell`'s parts), so both tables measure alike.
+samples at the torque limit, from the robustness study's own runs and metrics
+(:func:`modarm.studies.robustness.run_options`, :func:`~modarm.studies.robustness.run_metrics`),
+so both tables measure alike.
 
 Run: ``python -m modarm.sampled.deploy [--duration 10] [--settle 5] [--assemblies ...]
-[--profiles ...] [--hebi-rotor J_m ...]`` prints the markdown table (the benchmark engine had
-not landed when this was written; it is a plain script on the study's runner).
+[--profiles ...] [--hebi-rotor J_m ...]`` prints the markdown table.
 """
 
 from __future__ import annotations
@@ -65,34 +65,27 @@ def _cases(names, hebi_rotors):
 
 def run_row(label: str, case, profile_name: str, controller: str, duration: float, settle: float):
     """One cell of the table (module docstring)."""
-    from modarm.actuation.joints import joint_actuators
+    import dataclasses
+
     from modarm.sampled.controller import SampledFuzzyController
-    from modarm.sim.step_plan import plan_actuated
-    from modarm.studies.metrics import robustness_metrics
-    from modarm.studies.robustness import StudyController, build
-    from modarm.studies.run import run_actuated
+    from modarm.sim.composition import compose_run
+    from modarm.studies.robustness import StudyController, run_metrics, run_options
 
     drive = drive_profile(profile_name)
-    if controller == "fuzzy_sampled@ideal":
+    if controller.startswith("fuzzy_sampled"):
         ctrl = SampledFuzzyController(case.reference, case.robot.plant, drive)
-        profile = get_profile("ideal")
-    elif controller == "fuzzy_sampled":
-        ctrl = SampledFuzzyController(case.reference, case.robot.plant, drive)
-        profile = drive
+        profile = get_profile("ideal") if controller == "fuzzy_sampled@ideal" else drive
+        options = run_options(StudyController.FUZZY, profile, duration)
+        options = dataclasses.replace(options, controller="fuzzy_sampled")
     else:
-        ctrl = build(StudyController(controller), case)
-        profile = drive
-    plan = plan_actuated(case.robot.plant, ctrl, profile, duration)
-    res, err, _ = run_actuated(case, ctrl, profile, duration=duration, plan=plan, seed=0)
+        ctrl = None
+        options = run_options(StudyController(controller), drive, duration)
+    res, err = compose_run(case.robot, options, case=case, controller=ctrl).run()
     div = None
     if err is not None:
         div = float(res.t[-1]) if res is not None and res.t.size else 0.0
-    max_e = sat = None
-    if res is not None and res.t.size > 1:
-        limit = joint_actuators(case.robot.plant).effort_limit
-        m = robustness_metrics(res.t, res.q - res.y, res.tau_cmd, res.tau, res.qd, limit, settle)
-        max_e, sat = m.get("max_abs_e"), m.get("saturated")
-    return Row(label, profile_name, controller, div, max_e, sat)
+    m = run_metrics(case, res, settle)
+    return Row(label, profile_name, controller, div, m.get("max_abs_e"), m.get("saturated"))
 
 
 def _fmt(row: Row | None) -> str:

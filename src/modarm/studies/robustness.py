@@ -173,51 +173,79 @@ def _case(name: str, modules: tuple[str, ...] = ()):
     return default_case(load_robot(path, modules=modules), name=name)
 
 
-def mass_error_plant(plant, scale: float = MASS_ERROR):
-    """A copy of ``plant`` with every link mass and rotational inertia times ``scale``
-    (:func:`modarm.plant.perturbed.scaled_masses`): computed torque's model."""
-    from modarm.plant.perturbed import scaled_masses
-
-    return scaled_masses(plant, scale)
-
-
-def build(kind: StudyController | UserController, case):
-    """The controller ``kind`` for ``case`` (the same parameters on every assembly).
+def controller_options(kind: StudyController | UserController) -> dict:
+    """The :class:`~modarm.sim.composition.RunOptions` fields of the study's controller
+    ``kind``: each one a controller of :func:`~modarm.sim.experiments.make_controller`
+    with the paper's parameters (the same on every assembly): the fuzzy controller, with
+    its robust modification, PD with the fair gains, computed torque with the fair gains on
+    a model whose masses are :data:`MASS_ERROR` times too large (``mass_scale``), or a
+    user's controller by name.
 
     Raises:
         ActuationConfigError: a kind that is neither (nothing falls back to another law).
     """
-    from modarm.control import (
-        ComputedTorqueController,
-        ControllerParams,
-        DecentralizedController,
-        GainSet,
-        PDController,
-        RobustModification,
-        baseline_gains,
-    )
+    from modarm.control import ControllerKind, GainSet
+    from modarm.sim.experiments import controller_kind
 
     if kind is StudyController.FUZZY:
-        return DecentralizedController(case.reference, ControllerParams())
+        return {}
     if kind is StudyController.FUZZY_ROBUST:
-        prm = ControllerParams(robust=RobustModification.recommended())
-        return DecentralizedController(case.reference, prm)
-    kp, kd = baseline_gains(GainSet.FAIR, ControllerParams())
+        return {"robust": True}
     if kind is StudyController.PD_FAIR:
-        return PDController(case.reference, kp, kd, label=kind.value)
+        return {"controller": ControllerKind.PD, "gains": GainSet.FAIR}
     if kind is StudyController.CT_MASS_ERROR:
-        model = mass_error_plant(case.robot.plant)
-        return ComputedTorqueController(case.reference, model, kp, kd, label=kind.value)
+        own = (("mass_scale", MASS_ERROR), ("label", kind.value))
+        return {"controller": ControllerKind.CT, "gains": GainSet.FAIR, "controller_params": own}
     if isinstance(kind, UserController):
-        from modarm.sim.experiments import ControllerChoice, controller_kind, make_controller
-
-        choice = ControllerChoice(controller_kind(kind.spec), None, tuple(kind.params))
-        return make_controller(choice, case.reference, case.robot.plant)
+        return {"controller": controller_kind(kind.spec), "controller_params": tuple(kind.params)}
     from modarm.actuation.errors import ActuationConfigError
 
     raise ActuationConfigError(
         "controller", kind, ", ".join(k.value for k in StudyController) + " or a UserController"
     )
+
+
+def run_options(
+    kind: StudyController | UserController,
+    profile: ActuatorProfile,
+    duration: float,
+    seed: int = 0,
+):
+    """The :class:`~modarm.sim.composition.RunOptions` of one run of the study: ``kind``
+    (:func:`controller_options`) under ``profile`` for ``duration`` [s], compiled, every
+    step recorded, the step planned from the stability estimate and the profile's period."""
+    from modarm.sim.composition import RunOptions
+
+    return RunOptions(
+        **controller_options(kind),
+        duration=duration,
+        record_rate=None,
+        seed=seed,
+        profile=profile,
+        progress=False,
+    )
+
+
+def build(kind: StudyController | UserController, case):
+    """The controller ``kind`` for ``case`` (:func:`controller_options`).
+
+    Raises:
+        ActuationConfigError: a kind that is neither (nothing falls back to another law).
+    """
+    from modarm.sim.composition import RunOptions
+    from modarm.sim.experiments import build_controller
+
+    options = RunOptions(**controller_options(kind))
+    return build_controller(options.choice, case, options.params())
+
+
+def run_metrics(case, res, settle: float) -> dict:
+    """The figures of a run ``res`` of ``case`` after ``settle`` [s]
+    (:func:`~modarm.studies.metrics.robustness_metrics`; empty for fewer than 2 samples)."""
+    if res is None or res.t.size <= 1:
+        return {}
+    limit = joint_actuators(case.robot.plant).effort_limit
+    return robustness_metrics(res.t, res.q - res.y, res.tau_cmd, res.tau, res.qd, limit, settle)
 
 
 def run_cell(
@@ -230,31 +258,24 @@ def run_cell(
     keep: bool = False,
     plans: dict | None = None,
 ) -> tuple[Cell, object | None]:
-    """Run one cell; returns it and (when ``keep``) the result for figures.
+    """Run one cell (:func:`~modarm.sim.composition.compose_run` of :func:`run_options`);
+    returns it and (when ``keep``) the result for figures.
 
     ``plans``: a cache of step plans by (assembly, controller, control period) (the plan
     depends on nothing else of the profile).
     """
-    from modarm.sim.step_plan import plan_actuated, profile_period
-    from modarm.studies.run import run_actuated
+    from modarm.sim.composition import compose_run
+    from modarm.sim.step_plan import profile_period
 
-    ctrl = build(kind, case)
     key = (case.name, kind, profile_period(profile))
     plans = {} if plans is None else plans
-    if key not in plans:
-        plans[key] = plan_actuated(case.robot.plant, ctrl, profile, size.duration)
-    plan = plans[key]
+    options = run_options(kind, profile, size.duration, size.seed)
+    composed = compose_run(case.robot, options, case=case, plan=plans.get(key))
+    plans[key] = plan = composed.plan
     start = time.perf_counter()
-    res, err, _ = run_actuated(
-        case, ctrl, profile, duration=size.duration, plan=plan, seed=size.seed
-    )
+    res, err = composed.run()
     wall = time.perf_counter() - start
-    metrics: dict = {}
-    if res is not None and res.t.size > 1:
-        limit = joint_actuators(case.robot.plant).effort_limit
-        metrics = robustness_metrics(
-            res.t, res.q - res.y, res.tau_cmd, res.tau, res.qd, limit, size.settle
-        )
+    metrics = run_metrics(case, res, size.settle)
     diverged = err is not None
     t_div = float(res.t[-1]) if (diverged and res is not None and res.t.size) else None
     big = metrics.get("max_abs_e")
@@ -454,22 +475,15 @@ def write_study(result: StudyResult, out_dir: str | Path) -> list[Path]:
     Every file is written to a temporary name and renamed into place.
     """
     from modarm.util.atomic import write_atomic
+    from modarm.util.jsontext import json_default
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     text = study_markdown(result)
     md, js = out / "robustness.md", out / "robustness.json"
     write_atomic(md, text)
-    write_atomic(js, json.dumps(result.to_dict(), indent=1, default=_jsonable))
+    write_atomic(js, json.dumps(result.to_dict(), indent=1, default=json_default))
     return [md, js, *_figures(result, out)]
-
-
-def _jsonable(o):
-    if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, enum.Enum):
-        return o.value
-    raise TypeError(type(o).__name__)
 
 
 def _figures(result: StudyResult, out: Path) -> list[Path]:
@@ -477,6 +491,8 @@ def _figures(result: StudyResult, out: Path) -> list[Path]:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from modarm.util.atomic import write_figure
 
     paths = []
     for part, key, xlabel in (
@@ -505,7 +521,7 @@ def _figures(result: StudyResult, out: Path) -> list[Path]:
         ax.legend(fontsize=7)
         fig.tight_layout()
         p = out / f"robustness_{part}.png"
-        _save(fig, p)
+        write_figure(p, fig)
         plt.close(fig)
         paths.append(p)
     if result.kept:
@@ -522,13 +538,7 @@ def _figures(result: StudyResult, out: Path) -> list[Path]:
         axes[-1].set_xlabel("t [s]")
         fig.tight_layout()
         p = out / "robustness_torque.png"
-        _save(fig, p)
+        write_figure(p, fig)
         plt.close(fig)
         paths.append(p)
     return paths
-
-
-def _save(fig, path: Path) -> None:
-    from modarm.util.atomic import write_atomic
-
-    write_atomic(path, lambda f: fig.savefig(f, format="png", dpi=110))

@@ -57,22 +57,47 @@ def task_reference(plant: Plant, params: RunParams):
     )
 
 
-def make_controller(kind: ControllerKind | str, reference, plant: Plant, params: tuple = ()):
-    """The controller of ``kind``, with the parameters every assembly shares: the paper's
+def run_options(params: RunParams, backend=None):
+    """The :class:`~modarm.sim.composition.RunOptions` of a sweep run: the controller of
+    ``params`` with the parameters every assembly shares, the paper's
     (:class:`~modarm.control.ControllerParams` defaults) and, for the baselines, the fair
     gains (:attr:`~modarm.control.GainSet.FAIR`); any other controller by its name
-    (:mod:`modarm.control.registry`) with ``params`` ((name, value) pairs)."""
+    (:mod:`modarm.control.registry`) with ``params.controller_params``. RK4 at ``params.dt``,
+    or with ``dt`` = None the planned step and integrator; the metrics on t >=
+    ``params.settle_time``; ``backend`` (None: compiled)."""
     from modarm.control import GainSet
-    from modarm.sim.experiments import ControllerChoice
+    from modarm.sim import Backend
+    from modarm.sim.composition import RunOptions
+    from modarm.sim.config import Integrator
+
+    return RunOptions(
+        controller=params.controller,
+        controller_params=tuple(params.controller_params),
+        gains=GainSet.FAIR,
+        duration=params.duration,
+        step=params.dt,
+        integrator=Integrator.AUTO if params.dt is None else Integrator.RK4,
+        backend=Backend.FAST if backend is None else backend,
+        record_rate=1.0 / METRIC_SAMPLE_PERIOD,
+        progress=False,
+        settle=params.settle_time,
+        max_error=params.diverge_threshold,
+    )
+
+
+def make_controller(kind: ControllerKind | str, reference, plant: Plant, params: tuple = ()):
+    """The controller of ``kind`` a sweep runs (:func:`run_options`) tracking ``reference``
+    on ``plant``, with the constructor parameters ``params`` ((name, value) pairs)."""
     from modarm.sim.experiments import make_controller as experiment_controller
 
-    builtin_baseline = isinstance(kind, ControllerKind) and kind is not ControllerKind.FUZZY
-    gains = GainSet.FAIR if builtin_baseline else None
-    return experiment_controller(ControllerChoice(kind, gains, tuple(params)), reference, plant)
+    options = run_options(RunParams(controller=kind, controller_params=tuple(params)))
+    return experiment_controller(options.choice, reference, plant, options.params())
 
 
 def control_work(task: RunTask, backend=None) -> RunMetrics:
-    """Work function: the project's controller of ``task.params.controller`` on the assembly.
+    """Work function: the project's controller of ``task.params.controller`` on the assembly
+    (:func:`run_options`), composed as ``modarm simulate`` composes a run
+    (:func:`modarm.sim.composition.compose_run`), from q(0) = y_r(0) at rest.
 
     Args:
         task: the run.
@@ -81,53 +106,31 @@ def control_work(task: RunTask, backend=None) -> RunMetrics:
     A diverged run (:class:`SimulationDivergedError`) is a result, not a failure:
     its metrics come from the partial run and ``diverged`` is True.
     """
-    from modarm.errors import SimulationDivergedError
-    from modarm.sim import Backend, SimulationConfig, simulate
-    from modarm.sim.config import Integrator
-    from modarm.sim.step_plan import plan_run
+    from modarm.sim.composition import compose_run
+    from modarm.sim.experiments import Case
 
-    params = task.params
-    backend = Backend.FAST if backend is None else backend
+    options = run_options(task.params, backend)
     robot = task_robot(task)
-    plant = robot.plant
-    reference = task_reference(plant, params)
-    controller = make_controller(params.controller, reference, plant, params.controller_params)
-    if params.dt is None:  # step and integrator from the robot's stability estimate
-        plan = plan_run(plant, controller, params.duration, announce=None)
-        step, integrator = plan.step, plan.integrator
-    else:  # a numeric dt: RK4 at dt, as before (same key, same run)
-        step, integrator = params.dt, Integrator.RK4
-    config = SimulationConfig(
-        duration=params.duration,
-        step=step,
-        integrator=integrator,
-        record_rate=1.0 / METRIC_SAMPLE_PERIOD,
-        state_record_rate=0.1 / METRIC_SAMPLE_PERIOD,
-        max_error=params.diverge_threshold,
-        progress=False,
-        backend=backend,
-        error_window=(params.settle_time, math.inf),
-    )
-    try:
-        res = simulate(plant, controller, reference.evaluate(0.0)[0], config=config, robot=robot)
-        diverged = False
-    except SimulationDivergedError as err:
-        res = getattr(err, "partial", None)
-        if res is None:
-            return RunMetrics(
-                max_error=math.nan,
-                rms_error=math.nan,
-                peak_torque=math.nan,
-                diverged=True,
-                steps=0,
-                sim_time=float(err.time),
-                backend=backend.value,
-                step=step,
-                integrator=integrator.value,
-            )
-        diverged = True
-    m = run_metrics(res.metrics(), res.t, diverged, backend.value)
-    return replace(m, step=float(step), integrator=integrator.value)
+    reference = task_reference(robot.plant, task.params)
+    q0 = reference.evaluate(0.0)[0]
+    case = Case(robot.name, robot, reference, q0, np.zeros(robot.plant.n))
+    composed = compose_run(robot, options, case=case)
+    res, err = composed.run()
+    step, integrator = composed.plan.step, composed.plan.integrator.value
+    if res is None or not res.t.size:  # diverged before its first sample
+        return RunMetrics(
+            max_error=math.nan,
+            rms_error=math.nan,
+            peak_torque=math.nan,
+            diverged=True,
+            steps=0,
+            sim_time=0.0,
+            backend=options.backend.value,
+            step=step,
+            integrator=integrator,
+        )
+    m = run_metrics(res.metrics(), res.t, err is not None, options.backend.value)
+    return replace(m, step=float(step), integrator=integrator)
 
 
 def reference_work(task: RunTask) -> RunMetrics:
