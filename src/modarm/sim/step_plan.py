@@ -173,71 +173,14 @@ def plan_step(
     n = controller.n
     name = getattr(controller, "name", "")
     h_acc = accuracy_step(controller)
-    warn: list[str] = []
-    if estimate.continuous_unstable:
-        lam = estimate.eigenvalues[estimate.eigenvalues.real.argmax()]
-        warn.append(
-            f"the closed loop is unstable in continuous time: eigenvalue {lam.real:.3g} "
-            f"{lam.imag:+.3g}i 1/s (Re > 0) at t = {estimate.worst_time:g} s; no step or "
-            "integrator makes it track"
-        )
     stiff_ok = declares_stiff_part(controller) and control_period is None
-    if integrator is Integrator.STIFF and control_period is not None:
-        raise SimulationError(
-            "the stiff integrator does not cover the sampled-data mode; valid: --integrator "
-            "rk4 or auto (stiff runs in continuous mode)"
-        )
-    if integrator is Integrator.STIFF and not stiff_ok:
-        warn.append(
-            f"controller '{name}' declares no linear high-gain part: the stiff integrator "
-            "treats only the plant's friction implicitly, the law explicitly"
-        )
+    warn = _loop_warnings(estimate, name, integrator, control_period, stiff_ok)
     if control_period is not None:
-        h_max = estimate.plant_rk4_step
-        top = min(h_acc, control_period)
-        h_plant = min(STEP_MARGIN, PLANT_ACCURACY / RK4_REAL_LIMIT) * h_max
-        h = _divisor_step(control_period, min(top, h_plant)) if step is None else step
-        if control_period > SAMPLED_MARGIN * estimate.period_max:
-            warn.append(
-                f"sample period T_s = {control_period:g} s is beyond {SAMPLED_MARGIN:g} x the "
-                f"sampled loop's linear stability limit {estimate.period_max:.3g} s "
-                f"(|lambda|_max = {estimate.lambda_max:.3g} 1/s): expect it to diverge; "
-                f"use T_s <= {SAMPLED_MARGIN * estimate.period_max:.2g} s"
-            )
-        chosen = Integrator.RK4
+        h, h_max, chosen = _sampled_step(estimate, h_acc, control_period, step, warn)
     else:
-        h_max = estimate.rk4_step
-        h_rk4 = _divisor_step(h_acc, STEP_MARGIN * h_max)
-        if integrator is Integrator.AUTO and step is not None:
-            chosen = Integrator.STIFF if stiff_ok and step > h_max else Integrator.RK4
-        elif integrator is Integrator.AUTO:
-            cost_rk4 = step_cost(n, Integrator.RK4) / h_rk4
-            cost_stiff = step_cost(n, Integrator.STIFF) / h_acc
-            limited = h_rk4 < h_acc  # RK4's stability, not accuracy, sets its step
-            chosen = (
-                Integrator.STIFF
-                if stiff_ok and limited and cost_stiff < cost_rk4
-                else Integrator.RK4
-            )
-        else:
-            chosen = integrator
-        h = step if step is not None else (h_rk4 if chosen is Integrator.RK4 else h_acc)
-    if step is not None and chosen is Integrator.RK4 and step > h_max:
-        warn.append(
-            f"explicit step h = {step:g} s is beyond RK4's stability bound {h_max:.3g} s "
-            f"(|lambda|_max = {estimate.lambda_max:.3g} 1/s, |lambda| h < 2.785): the run is "
-            "expected to diverge; use --step auto or --integrator stiff"
-        )
-    if step is not None and chosen is Integrator.STIFF and integrator is Integrator.AUTO:
-        warn.append(
-            f"explicit step h = {step:g} s is beyond RK4's stability bound {h_max:.3g} s: "
-            "running the stiff integrator (--integrator rk4 forces RK4)"
-        )
-    if step is not None and step > h_acc:
-        warn.append(
-            f"explicit step h = {step:g} s is above the accuracy step {h_acc:g} s of controller "
-            f"'{name}' (errors not converged in the step study)"
-        )
+        h, h_max, chosen = _continuous_step(estimate, n, h_acc, step, integrator, stiff_ok)
+    if step is not None:
+        warn += _explicit_step_warnings(step, chosen, integrator, h_max, h_acc, estimate, name)
     wall = duration / h * step_cost(n, chosen)
     if wall > budget:
         hint = (
@@ -260,6 +203,123 @@ def plan_step(
         tuple(warn),
         estimate,
     )
+
+
+def _loop_warnings(
+    estimate: StiffnessEstimate,
+    name: str,
+    integrator: Integrator,
+    control_period: float | None,
+    stiff_ok: bool,
+) -> list[str]:
+    """The warnings on the loop itself: unstable in continuous time; the stiff integrator
+    asked for controller ``name`` when it declares no stiff part (``stiff_ok`` False).
+
+    Raises:
+        SimulationError: STIFF in the sampled-data mode.
+    """
+    warn: list[str] = []
+    if estimate.continuous_unstable:
+        lam = estimate.eigenvalues[estimate.eigenvalues.real.argmax()]
+        warn.append(
+            f"the closed loop is unstable in continuous time: eigenvalue {lam.real:.3g} "
+            f"{lam.imag:+.3g}i 1/s (Re > 0) at t = {estimate.worst_time:g} s; no step or "
+            "integrator makes it track"
+        )
+    if integrator is Integrator.STIFF and control_period is not None:
+        raise SimulationError(
+            "the stiff integrator does not cover the sampled-data mode; valid: --integrator "
+            "rk4 or auto (stiff runs in continuous mode)"
+        )
+    if integrator is Integrator.STIFF and not stiff_ok:
+        warn.append(
+            f"controller '{name}' declares no linear high-gain part: the stiff integrator "
+            "treats only the plant's friction implicitly, the law explicitly"
+        )
+    return warn
+
+
+def _sampled_step(
+    estimate: StiffnessEstimate,
+    h_acc: float,
+    period: float,
+    step: float | None,
+    warn: list[str],
+) -> tuple[float, float, Integrator]:
+    """(h, the bound h_max, RK4) in the sampled-data mode: the plant under a held torque
+    bounds the step, which divides T_s = ``period``; a period beyond the sampled loop's
+    linear limit adds a warning to ``warn``."""
+    h_max = estimate.plant_rk4_step
+    top = min(h_acc, period)
+    h_plant = min(STEP_MARGIN, PLANT_ACCURACY / RK4_REAL_LIMIT) * h_max
+    h = _divisor_step(period, min(top, h_plant)) if step is None else step
+    if period > SAMPLED_MARGIN * estimate.period_max:
+        warn.append(
+            f"sample period T_s = {period:g} s is beyond {SAMPLED_MARGIN:g} x the "
+            f"sampled loop's linear stability limit {estimate.period_max:.3g} s "
+            f"(|lambda|_max = {estimate.lambda_max:.3g} 1/s): expect it to diverge; "
+            f"use T_s <= {SAMPLED_MARGIN * estimate.period_max:.2g} s"
+        )
+    return h, h_max, Integrator.RK4
+
+
+def _continuous_step(
+    estimate: StiffnessEstimate,
+    n: int,
+    h_acc: float,
+    step: float | None,
+    integrator: Integrator,
+    stiff_ok: bool,
+) -> tuple[float, float, Integrator]:
+    """(h, RK4's bound h_max, the integrator) in continuous time: AUTO takes the stiff
+    integrator when RK4's stability (not accuracy) sets its step and the stiff run costs
+    less, or for an explicit step beyond RK4's bound."""
+    h_max = estimate.rk4_step
+    h_rk4 = _divisor_step(h_acc, STEP_MARGIN * h_max)
+    if integrator is Integrator.AUTO and step is not None:
+        chosen = Integrator.STIFF if stiff_ok and step > h_max else Integrator.RK4
+    elif integrator is Integrator.AUTO:
+        cost_rk4 = step_cost(n, Integrator.RK4) / h_rk4
+        cost_stiff = step_cost(n, Integrator.STIFF) / h_acc
+        limited = h_rk4 < h_acc  # RK4's stability, not accuracy, sets its step
+        chosen = (
+            Integrator.STIFF if stiff_ok and limited and cost_stiff < cost_rk4 else Integrator.RK4
+        )
+    else:
+        chosen = integrator
+    h = step if step is not None else (h_rk4 if chosen is Integrator.RK4 else h_acc)
+    return h, h_max, chosen
+
+
+def _explicit_step_warnings(
+    step: float,
+    chosen: Integrator,
+    integrator: Integrator,
+    h_max: float,
+    h_acc: float,
+    estimate: StiffnessEstimate,
+    name: str,
+) -> list[str]:
+    """The warnings on an explicit ``step`` h [s]: beyond RK4's bound h_max [s], the stiff
+    integrator taken for it, above the accuracy step h_acc [s] of controller ``name``."""
+    warn: list[str] = []
+    if chosen is Integrator.RK4 and step > h_max:
+        warn.append(
+            f"explicit step h = {step:g} s is beyond RK4's stability bound {h_max:.3g} s "
+            f"(|lambda|_max = {estimate.lambda_max:.3g} 1/s, |lambda| h < 2.785): the run is "
+            "expected to diverge; use --step auto or --integrator stiff"
+        )
+    if chosen is Integrator.STIFF and integrator is Integrator.AUTO:
+        warn.append(
+            f"explicit step h = {step:g} s is beyond RK4's stability bound {h_max:.3g} s: "
+            "running the stiff integrator (--integrator rk4 forces RK4)"
+        )
+    if step > h_acc:
+        warn.append(
+            f"explicit step h = {step:g} s is above the accuracy step {h_acc:g} s of controller "
+            f"'{name}' (errors not converged in the step study)"
+        )
+    return warn
 
 
 def step_argument(text: str) -> float | None:
