@@ -283,6 +283,91 @@ def _worst(err: np.ndarray, names: list[str]) -> str:
     return f"joint {names[j]}, sample {b}"
 
 
+def _upper_check(
+    name: str, err: np.ndarray, ref: np.ndarray, unit: str, opt: VerifyOptions, names
+) -> Check:
+    """The UPPER_BOUND check ``name``: the largest of ``err`` (B, n) against the relative
+    tolerance on ``ref``, the worst joint and sample named."""
+    return Check(
+        name, float(err.max()), _tol(opt, ref), CheckKind.UPPER_BOUND, unit, _worst(err, names)
+    )
+
+
+def _identity_checks(
+    plant: Plant,
+    dec: Decomposition,
+    opt: VerifyOptions,
+    q: np.ndarray,
+    qd: np.ndarray,
+    qdd: np.ndarray,
+    tau: np.ndarray,
+) -> list[Check]:
+    """The identities on the samples (each (B, n); tau = ID(q, qd, qdd)): the local torque
+    against a finer quadrature, eqs. (2)-(3) local + interconnection = tau, the state space
+    of eq. (5) against forward dynamics, the local Christoffel identity C_i = dM_i/dt / 2."""
+    names = plant.joint_names
+    b = q.shape[0]
+    fine = Decomposition.from_plant(
+        plant, opt.split, quadrature=QuadratureSpec(other_points=4, own_points=7)
+    )
+    loc = dec.local.torque(q, qd, qdd)
+    err = np.abs(loc - fine.local.torque(q, qd, qdd))
+    checks = [_upper_check("quadrature", err, loc, "N.m", opt, names)]
+    z = np.stack([dec.interconnection_eq3(q[k], qd[k], qdd[k]) for k in range(b)])
+    checks.append(_upper_check("eq2_eq3_split", np.abs(loc + z - tau), tau, "N.m", opt, names))
+    u = np.stack([plant.mass_matrix(q[k]) @ qdd[k] for k in range(b)])
+    u = u + plant.inverse_dynamics_batch(q, np.zeros_like(q), np.zeros_like(q))
+    acc = plant.forward_dynamics_batch(q, qd, u)
+    h = np.stack([dec.h_eq3(q[k], qd[k], acc[k]) for k in range(b)])
+    err = np.abs(dec.f(q, qd) + dec.g(q) * u + h - acc)
+    checks.append(_upper_check("eq5_state_space", err, acc, "rad/s^2", opt, names))
+    m_loc = dec.local.mass_local(q)
+    err = np.abs(dec.local.coriolis_factor(q) - 0.5 * dec.local.mass_local_derivative(q))
+    checks.append(_upper_check("local_christoffel", err, m_loc, "kg.m^2", opt, names))
+    return checks
+
+
+def _inertia_check(dec: Decomposition, names) -> Check:
+    """The smallest local inertia M_i on its grid [kg.m^2]; it must be > 0."""
+    mins = [s.mass.minimum_on_grid() for s in dec.subsystems]
+    j = int(np.argmin(mins))
+    return Check(
+        "local_inertia_positive",
+        float(mins[j]),
+        0.0,
+        CheckKind.LOWER_BOUND,
+        "kg.m^2",
+        f"joint {names[j]}",
+    )
+
+
+def _ratio_check(dec: Decomposition, names, q, qd, qdd, tau: np.ndarray) -> Check:
+    """The largest max|z_i| / max|tau_i| over the joints (z: the RNEA interconnection)."""
+    z_rnea = dec.interconnection(q, qd, qdd)
+    ratio = np.abs(z_rnea).max(axis=0) / np.maximum(np.abs(tau).max(axis=0), 1e-300)
+    j = int(np.argmax(ratio))
+    return Check(
+        "interconnection_ratio", float(ratio[j]), None, CheckKind.INFO, "", f"joint {names[j]}"
+    )
+
+
+def _mujoco_checks(
+    plant: Plant, urdf: str | None, opt: VerifyOptions, q: np.ndarray, qd: np.ndarray
+) -> tuple[Check, Check]:
+    """M(q) [kg.m^2] and the bias C(q, qd) qd + G(q) [N.m] against MuJoCo on the samples.
+
+    Raises:
+        VerificationError: no URDF text given.
+    """
+    if urdf is None:
+        raise VerificationError("the MuJoCo comparison needs the URDF text of the plant")
+    m_err, bias_err = compare_with_mujoco(plant, urdf, q, qd)
+    return (
+        Check("mujoco_mass_matrix", m_err, opt.mujoco_tol, CheckKind.UPPER_BOUND, "kg.m^2"),
+        Check("mujoco_bias", bias_err, opt.mujoco_tol, CheckKind.UPPER_BOUND, "N.m"),
+    )
+
+
 def verify_plant(
     plant: Plant,
     options: VerifyOptions | None = None,
@@ -304,91 +389,12 @@ def verify_plant(
     opt = options or VerifyOptions()
     names = plant.joint_names
     dec = Decomposition.from_plant(plant, opt.split)
-    fine = Decomposition.from_plant(
-        plant, opt.split, quadrature=QuadratureSpec(other_points=4, own_points=7)
-    )
     q, qd, qdd = sample_states(plant, opt)
     b = q.shape[0]
     tau = plant.inverse_dynamics_batch(q, qd, qdd)
-    checks = []
-
-    loc = dec.local.torque(q, qd, qdd)
-    err = np.abs(loc - fine.local.torque(q, qd, qdd))
-    checks.append(
-        Check(
-            "quadrature",
-            float(err.max()),
-            _tol(opt, loc),
-            CheckKind.UPPER_BOUND,
-            "N.m",
-            _worst(err, names),
-        )
-    )
-
-    z = np.stack([dec.interconnection_eq3(q[k], qd[k], qdd[k]) for k in range(b)])
-    err = np.abs(loc + z - tau)
-    checks.append(
-        Check(
-            "eq2_eq3_split",
-            float(err.max()),
-            _tol(opt, tau),
-            CheckKind.UPPER_BOUND,
-            "N.m",
-            _worst(err, names),
-        )
-    )
-
-    u = np.stack([plant.mass_matrix(q[k]) @ qdd[k] for k in range(b)])
-    u = u + plant.inverse_dynamics_batch(q, np.zeros_like(q), np.zeros_like(q))
-    acc = plant.forward_dynamics_batch(q, qd, u)
-    h = np.stack([dec.h_eq3(q[k], qd[k], acc[k]) for k in range(b)])
-    err = np.abs(dec.f(q, qd) + dec.g(q) * u + h - acc)
-    checks.append(
-        Check(
-            "eq5_state_space",
-            float(err.max()),
-            _tol(opt, acc),
-            CheckKind.UPPER_BOUND,
-            "rad/s^2",
-            _worst(err, names),
-        )
-    )
-
-    m_loc = dec.local.mass_local(q)
-    err = np.abs(dec.local.coriolis_factor(q) - 0.5 * dec.local.mass_local_derivative(q))
-    checks.append(
-        Check(
-            "local_christoffel",
-            float(err.max()),
-            _tol(opt, m_loc),
-            CheckKind.UPPER_BOUND,
-            "kg.m^2",
-            _worst(err, names),
-        )
-    )
-
-    mins = [s.mass.minimum_on_grid() for s in dec.subsystems]
-    j = int(np.argmin(mins))
-    checks.append(
-        Check(
-            "local_inertia_positive",
-            float(mins[j]),
-            0.0,
-            CheckKind.LOWER_BOUND,
-            "kg.m^2",
-            f"joint {names[j]}",
-        )
-    )
-
-    z_rnea = dec.interconnection(q, qd, qdd)
-    ratio = np.abs(z_rnea).max(axis=0) / np.maximum(np.abs(tau).max(axis=0), 1e-300)
-    j = int(np.argmax(ratio))
-    checks.append(
-        Check(
-            "interconnection_ratio", float(ratio[j]), None, CheckKind.INFO, "", f"joint {names[j]}"
-        )
-    )
-
+    checks = _identity_checks(plant, dec, opt, q, qd, qdd, tau)
+    checks.append(_inertia_check(dec, names))
+    checks.append(_ratio_check(dec, names, q, qd, qdd, tau))
     bound = estimate_interconnection_bound(dec.h(q, qd, qdd), qd, joint_names=tuple(names))
     i, j = bound.argmax
     checks.append(
@@ -401,16 +407,8 @@ def verify_plant(
             f"d[{names[i]}, {names[j]}], s_j := qd_j",
         )
     )
-
     if Engine.MUJOCO in opt.against:
-        if urdf is None:
-            raise VerificationError("the MuJoCo comparison needs the URDF text of the plant")
-        m_err, bias_err = compare_with_mujoco(plant, urdf, q, qd)
-        checks.append(
-            Check("mujoco_mass_matrix", m_err, opt.mujoco_tol, CheckKind.UPPER_BOUND, "kg.m^2")
-        )
-        checks.append(Check("mujoco_bias", bias_err, opt.mujoco_tol, CheckKind.UPPER_BOUND, "N.m"))
-
+        checks.extend(_mujoco_checks(plant, urdf, opt, q, qd))
     return VerificationReport(
         robot=name or plant.name,
         checks=tuple(checks),
