@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import ast
 import contextlib
+import fcntl
 import functools
 import hashlib
 import importlib
@@ -417,19 +418,40 @@ def _prune(folder: Path, keep: Path) -> None:
                 f.unlink()
 
 
+@contextlib.contextmanager
+def _index_lock(index_path: str | None):
+    """Hold an exclusive lock on ``<index_path>.lock`` (none when the path is unknown).
+
+    numba saves a new signature by reading the index, choosing the first free data-file
+    number and writing the index back: two processes saving different signatures of one
+    function at once (two test workers, two ``reproduce`` workers) would both take number 1
+    and one index would map its signature to the other's machine code. Under this lock the
+    read-modify-write is whole; readers need none (index and data files are each replaced
+    atomically, and a data file number names one signature for the index's lifetime)."""
+    if index_path is None:  # pragma: no cover - numba internals
+        yield
+        return
+    os.makedirs(os.path.dirname(index_path), exist_ok=True)
+    with open(f"{index_path}.lock", "ab") as fh:
+        fcntl.flock(fh.fileno(), fcntl.LOCK_EX)
+        yield  # closing the file releases the lock
+
+
 def best_effort_cache(dispatcher) -> None:
     """A cache that cannot be written (full disk, file-size limit, read-only tree) or read
     (an index pickled with classes that have since moved) is not an error: the kernel is
-    compiled (again) and the index rewritten."""
+    compiled (again) and the index rewritten. Saves from concurrent processes are
+    serialised (:func:`_index_lock`)."""
     cache = getattr(dispatcher, "_cache", None)
     save = getattr(cache, "save_overload", None)
     index_file = getattr(cache, "_cache_file", None)
     load_index = getattr(index_file, "_load_index", None)
     if save is None or load_index is None:  # pragma: no cover - numba internals
         return
+    index_path = getattr(index_file, "_index_path", None)
 
     def save_overload(sig, data):
-        with contextlib.suppress(OSError):
+        with contextlib.suppress(OSError), _index_lock(index_path):
             save(sig, data)
 
     def robust_load_index():
