@@ -85,6 +85,7 @@ class FuzzyBasis:
         rq, rqd = rule_indices(sets, self.rules) if len(sets) == 2 else ([], [])
         fz = K.FuzzyTables(tab[0], tab[-1], tab[0], rq, rqd)  # (q, qd) or (x, x)
         object.__setattr__(self, "_tables", as_lists(fz))
+        object.__setattr__(self, "_arrays", _owned_arrays(fz))
 
     @property
     def n_inputs(self) -> int:
@@ -135,15 +136,21 @@ class FuzzyBasis:
         return np.array(self.xi_list(*x))
 
     def xi_batch(self, x: object) -> np.ndarray:
-        """xi at B points: x shape (B, n_inputs) -> (B, L)."""
+        """xi at B points: x shape (B, n_inputs) -> (B, L); row b equals ``xi(*x[b])`` bit
+        for bit (the same kernels, compiled over the batch: :mod:`modarm.fuzzy.batch`)."""
         arr = np.asarray(x, dtype=float)
         if arr.ndim == 1 and self.n_inputs == 1:
             arr = arr[:, None]
         if arr.ndim != 2 or arr.shape[1] != self.n_inputs:
             raise DimensionError("x", f"(B, {self.n_inputs})", arr.shape)
+        from modarm.fuzzy import batch
+
         out = np.empty((arr.shape[0], self.size))
-        for k, row in enumerate(arr):
-            out[k] = self.xi(*row)
+        if len(self.sets) == 1:
+            batch.xi_batch_1d(self._arrays.q, np.ascontiguousarray(arr[:, 0]), out)
+        else:
+            q, qd = np.ascontiguousarray(arr[:, 0]), np.ascontiguousarray(arr[:, 1])
+            batch.xi_batch_2d(self._arrays, q, qd, out)
         return out
 
     def output(self, theta: object, *x: float) -> float:
@@ -156,3 +163,25 @@ class FuzzyBasis:
     def to_dict(self) -> dict:
         """JSON-serialisable description."""
         return {"rules": self.rules.value, "sets": [s.to_dict() for s in self.sets]}
+
+
+def _owned_arrays(fz: K.FuzzyTables) -> K.FuzzyTables:
+    """``fz`` with its own writable float / int64 arrays (one compiled signature)."""
+
+    def own(st: K.SetTable) -> K.SetTable:
+        return K.SetTable(
+            int(st.kind),
+            np.array(st.centres, dtype=float),
+            np.array(st.inv_widths, dtype=float),
+            np.array(st.ratios, dtype=float),
+            float(st.delta),
+            int(st.uniform),
+        )
+
+    return K.FuzzyTables(
+        own(fz.q),
+        own(fz.qd),
+        own(fz.s),
+        np.array(fz.rule_q, dtype=np.int64),
+        np.array(fz.rule_qd, dtype=np.int64),
+    )

@@ -4,7 +4,7 @@
 for the half minute of numba compilation. The driver is compiled per controller kernel
 set (:mod:`modarm.sim.compiled`): this compiles it for the built-in controllers (the
 fuzzy law, PD, PID and computed torque); others (a user's kernels, installed plugins)
-compile on first use.
+compile on first use. It also compiles the batch fuzzy basis (:mod:`modarm.fuzzy.batch`).
 """
 
 from __future__ import annotations
@@ -35,7 +35,17 @@ def warm_up(kinds: tuple[ControllerKind, ...] = WARM_KINDS) -> float:
         x0 = np.concatenate((case.q0, case.qd0, ctrl.initial_state()))
         run_loop(case.robot.plant, ctrl, x0, SimulationConfig(duration=5e-4, progress=False))
     _warm_spline_reference(case)
+    _warm_fuzzy_batch()
     return time.perf_counter() - t0
+
+
+def _warm_fuzzy_batch() -> None:
+    """The compiled batch basis (:mod:`modarm.fuzzy.batch`, one- and two-input), which the
+    H-infinity check of ``modarm reproduce`` evaluates at every record sample."""
+    from modarm.fuzzy import FuzzyBasis, default_q_sets, default_qd_sets
+
+    FuzzyBasis((default_q_sets(),)).xi_batch(np.zeros((1, 1)))
+    FuzzyBasis((default_q_sets(), default_qd_sets())).xi_batch(np.zeros((1, 2)))
 
 
 def _warm_spline_reference(case) -> None:
