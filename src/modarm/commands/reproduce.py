@@ -182,9 +182,14 @@ def run(args: argparse.Namespace) -> int:
             for div, kind, width in band_tasks(name)
         ]
     )
-    # the long main runs (H-infinity check) first, then the band runs
     tasks = [(run_one, t) for t in main_tasks] + [(_band_one, t) for t in band]
-    results = map_tasks(_call, tasks, args.jobs, on_done=lambda r: print(r[-1], flush=True))
+    # cost in units of one run at h (about 2 s of CPU): a band run at h / div costs div; the
+    # fuzzy main run with its every-step record, H-infinity check and figures about 12; a
+    # baseline (at 1e-4 s, one figure) about 1
+    cost = [12.0 if t[1] == 0 else 1.0 for t in main_tasks] + [float(t[1]) for t in band]
+    results = map_tasks(
+        _call, tasks, args.jobs, on_done=lambda r: print(r[-1], flush=True), cost=cost
+    )
     main = results[: len(main_tasks)]
     rows = [r[0] for r in main if r[0] is not None]
     failures = sum(1 for r in main if r[1])
