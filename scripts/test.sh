@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Install (see install.sh), check that a wheel is a complete modarm (wheel_check.sh:
 # build, install into a fresh venv, run it outside the tree), then run the test suite:
-# the default suite (python -m pytest -q), then the slow suite (python -m pytest -q -m slow:
-# the 600 s long-run guard, the 20 s runs on every assembly, the reference-backend claim,
-# the Dask cluster with a worker killed; README "Tests" says what and how long).
+# the default suite (python -m pytest -q -n 2 --dist loadfile: two worker processes, each
+# test file on one of them so that its module fixtures run once; MODARM_TEST_WORKERS sets
+# the number), then the slow suite (python -m pytest -q -m slow, one process: the 600 s
+# long-run guard, the 20 s runs on every assembly, the reference-backend claim, the Dask
+# cluster with a worker killed; README "Tests" says what and how long).
 #
 #   bash scripts/test.sh            both suites (this is what CI runs: .ci/run)
 #   bash scripts/test.sh --fast     the default suite only (a few minutes)
@@ -24,7 +26,7 @@ for suite in $suites; do
   start=$(date +%s)
   rc=0
   if [ "$suite" = default ]; then
-    python -m pytest -q "$@" || rc=$?
+    python -m pytest -q -n "${MODARM_TEST_WORKERS:-2}" --dist loadfile "$@" || rc=$?
   else
     python -m pytest -q -m slow "$@" || rc=$?
   fi
