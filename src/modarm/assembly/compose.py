@@ -35,7 +35,7 @@ from types import MappingProxyType
 import numpy as np
 from lxml import etree
 
-from modarm.assembly.spec import AssemblySpec
+from modarm.assembly.spec import AssemblySpec, InstanceSpec
 from modarm.description.meshes import MeshResolver
 from modarm.errors import (
     AssemblyFormatError,
@@ -153,92 +153,18 @@ def compose_urdf(
             module, inst.connector, instance=inst.name, want_input=True, source=src
         )
         if inst.parent is None:
-            allowed = child_conn.twists_deg
-            if not any(abs((inst.twist_deg - a + 180) % 360 - 180) < 1e-6 for a in allowed):
-                raise TwistNotAllowedError(
-                    inst.twist_deg,
-                    allowed,
-                    instance=inst.name,
-                    connector=child_conn.name,
-                    source=src,
-                )
-            parent_link = BASE_LINK
-            parent_frame = base_frame
+            _check_base_twist(inst, child_conn, src)
+            parent_link, parent_frame = BASE_LINK, base_frame
         else:
-            if inst.parent not in modules:
-                raise UnknownInstanceError(inst.name, inst.parent, modules, source=src)
-            pmod = modules[inst.parent]
-            pconn = _find_connector(
-                pmod, inst.parent_connector, instance=inst.parent, want_input=False, source=src
-            )
-            key = f"{inst.parent}.{pconn.name}"
-            if key in used:
-                raise ConnectorReusedError(key, used[key], inst.name, source=src)
-            used[key] = inst.name
-            check_mate(
-                pconn,
-                child_conn,
-                inst.twist_deg,
-                parent_label=key,
-                child_label=f"{inst.name}.{child_conn.name}",
-                source=src,
-                hint=functools.partial(_mate_hint, library, pmod, pconn, module, key),
-            )
-            parent_link = f"{inst.parent}_{pconn.link}"
-            parent_frame = pconn.placement
+            pconn = _mate_parent(inst, module, child_conn, modules, used, library, src)
+            parent_link, parent_frame = f"{inst.parent}_{pconn.link}", pconn.placement
         modules[inst.name] = module
+        links, joints = _copy_module(robot_el, inst.name, idx, module, names_seen, rotor, src)
         t = _mate_transform(parent_frame, child_conn, inst.twist_deg)
-
-        rename = {lk: f"{inst.name}_{lk}" for lk in module.links}
-        links, joints = [], []
-        for held in module.element:
-            if held.tag not in ("link", "joint"):
-                continue
-            el = copy.deepcopy(held)  # the library's tree stays as parsed
-            new = f"{inst.name}_{el.get('name')}"
-            if new in names_seen:
-                raise AssemblyFormatError(
-                    f"name '{new}' of instance '{inst.name}' clashes with one of instance "
-                    f"'{names_seen[new]}'; rename an instance",
-                    source=src,
-                )
-            names_seen[new] = inst.name
-            el.set("name", new)
-            if el.tag == "link":
-                links.append(new)
-                for k, vis in enumerate(el.findall("visual")):
-                    for mat in vis.findall("material"):
-                        vis.remove(mat)
-                    etree.SubElement(vis, "material", name=f"{inst.name}_color_{k}")
-                    color_el = vis[-1]
-                    rgba = PALETTE[idx % len(PALETTE)]
-                    etree.SubElement(color_el, "color", rgba=fmt(rgba))
-                meshes = MeshResolver(base_dir=module.source.parent.resolve())
-                for mesh in el.iter("mesh"):  # relative to the module's own file
-                    fname = mesh.get("filename")
-                    found = meshes.resolve(fname) or (meshes.candidates(fname) or [fname])[0]
-                    mesh.set("filename", str(found))
-            else:
-                for end in ("parent", "child"):
-                    e = el.find(end)
-                    e.set("link", rename[e.get("link")])
-                if el.get("type") in ACTUATED_TYPES:
-                    joints.append(new)
-                    orig = new[len(inst.name) + 1 :]
-                    if orig in module.rotor_inertia:
-                        rotor[new] = module.rotor_inertia[orig]
-            robot_el.append(el)
-        mount = etree.SubElement(robot_el, "joint", name=f"{inst.name}_mount", type="fixed")
-        if mount.get("name") in names_seen:
-            raise AssemblyFormatError(
-                f"name '{mount.get('name')}' clashes; rename an instance", source=src
-            )
-        names_seen[mount.get("name")] = inst.name
-        _placement_xml(mount, t)
-        etree.SubElement(mount, "parent", link=parent_link)
-        etree.SubElement(mount, "child", link=rename[module.root_link])
-        instance_links[inst.name] = tuple(links)
-        instance_joints[inst.name] = tuple(joints)
+        child_link = f"{inst.name}_{module.root_link}"
+        _mount(robot_el, inst.name, parent_link, child_link, t, names_seen, src)
+        instance_links[inst.name] = links
+        instance_joints[inst.name] = joints
 
     if require_joint and not any(instance_joints.values()):
         raise NoActuatedJointError(
@@ -246,9 +172,8 @@ def compose_urdf(
             f"(joint modules: {', '.join(sorted(m for m, d in library.modules.items() if d.dof))})",
             source=src,
         )
-    if rotor:
-        for jname, val in rotor.items():
-            etree.SubElement(robot_el, "actuator", joint=jname, rotor_inertia=repr(float(val)))
+    for jname, val in rotor.items():
+        etree.SubElement(robot_el, "actuator", joint=jname, rotor_inertia=repr(float(val)))
     text = _urdf_text(robot_el)
     unlimited = as_revolute(robot_el)  # after the export text: Pinocchio's copy only
     plant_urdf = PlantUrdf(
@@ -262,6 +187,150 @@ def compose_urdf(
         joints=MappingProxyType(instance_joints),
         used=MappingProxyType(used),
     )
+
+
+def _check_base_twist(inst: InstanceSpec, child_conn: Connector, src: str | None) -> None:
+    """The first instance's twist [deg] on the base is one its input connector allows.
+
+    Raises:
+        TwistNotAllowedError: it is not.
+    """
+    allowed = child_conn.twists_deg
+    if not any(abs((inst.twist_deg - a + 180) % 360 - 180) < 1e-6 for a in allowed):
+        raise TwistNotAllowedError(
+            inst.twist_deg, allowed, instance=inst.name, connector=child_conn.name, source=src
+        )
+
+
+def _mate_parent(
+    inst: InstanceSpec,
+    module: ModuleDef,
+    child_conn: Connector,
+    modules: Mapping[str, ModuleDef],
+    used: dict[str, str],
+    library: ModuleLibrary,
+    src: str | None,
+) -> Connector:
+    """The parent's output connector that ``inst`` mates, checked (an earlier instance, a
+    free connector, a mate the two connectors allow); marks it used.
+
+    Raises:
+        UnknownInstanceError, ConnectorNotFoundError, ConnectorReusedError,
+        ConnectorMismatchError, TwistNotAllowedError.
+    """
+    if inst.parent not in modules:
+        raise UnknownInstanceError(inst.name, inst.parent, modules, source=src)
+    pmod = modules[inst.parent]
+    pconn = _find_connector(
+        pmod, inst.parent_connector, instance=inst.parent, want_input=False, source=src
+    )
+    key = f"{inst.parent}.{pconn.name}"
+    if key in used:
+        raise ConnectorReusedError(key, used[key], inst.name, source=src)
+    used[key] = inst.name
+    check_mate(
+        pconn,
+        child_conn,
+        inst.twist_deg,
+        parent_label=key,
+        child_label=f"{inst.name}.{child_conn.name}",
+        source=src,
+        hint=functools.partial(_mate_hint, library, pmod, pconn, module, key),
+    )
+    return pconn
+
+
+def _copy_module(
+    robot_el: etree._Element,
+    name: str,
+    idx: int,
+    module: ModuleDef,
+    names_seen: dict[str, str],
+    rotor: dict[str, float],
+    src: str | None,
+) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """Append copies of ``module``'s links and joints, renamed ``<name>_<element>``, to
+    ``robot_el``; ``idx`` picks the links' colour; the actuated joints' rotor inertia
+    [kg.m^2] goes into ``rotor``. Returns the link names and actuated joint names.
+
+    Raises:
+        AssemblyFormatError: a renamed element clashes with another instance's.
+    """
+    rename = {lk: f"{name}_{lk}" for lk in module.links}
+    links, joints = [], []
+    for held in module.element:
+        if held.tag not in ("link", "joint"):
+            continue
+        el = copy.deepcopy(held)  # the library's tree stays as parsed
+        new = f"{name}_{el.get('name')}"
+        if new in names_seen:
+            raise AssemblyFormatError(
+                f"name '{new}' of instance '{name}' clashes with one of instance "
+                f"'{names_seen[new]}'; rename an instance",
+                source=src,
+            )
+        names_seen[new] = name
+        el.set("name", new)
+        if el.tag == "link":
+            links.append(new)
+            _paint_link(el, name, PALETTE[idx % len(PALETTE)])
+            _resolve_meshes(el, module)
+        else:
+            for end in ("parent", "child"):
+                e = el.find(end)
+                e.set("link", rename[e.get("link")])
+            if el.get("type") in ACTUATED_TYPES:
+                joints.append(new)
+                orig = new[len(name) + 1 :]
+                if orig in module.rotor_inertia:
+                    rotor[new] = module.rotor_inertia[orig]
+        robot_el.append(el)
+    return tuple(links), tuple(joints)
+
+
+def _mount(
+    robot_el: etree._Element,
+    name: str,
+    parent_link: str,
+    child_link: str,
+    t: np.ndarray,
+    names_seen: dict[str, str],
+    src: str | None,
+) -> None:
+    """Append the fixed joint ``<name>_mount`` placing ``child_link`` at ``t`` (4x4) in
+    ``parent_link``.
+
+    Raises:
+        AssemblyFormatError: its name clashes with another instance's element.
+    """
+    mount_name = f"{name}_mount"
+    if mount_name in names_seen:
+        raise AssemblyFormatError(f"name '{mount_name}' clashes; rename an instance", source=src)
+    names_seen[mount_name] = name
+    mount = etree.SubElement(robot_el, "joint", name=mount_name, type="fixed")
+    _placement_xml(mount, t)
+    etree.SubElement(mount, "parent", link=parent_link)
+    etree.SubElement(mount, "child", link=child_link)
+
+
+def _paint_link(link: etree._Element, name: str, rgba) -> None:
+    """Give each visual of ``link`` its own material ``<name>_color_<k>`` of colour ``rgba``
+    (the module's materials replaced)."""
+    for k, vis in enumerate(link.findall("visual")):
+        for mat in vis.findall("material"):
+            vis.remove(mat)
+        color_el = etree.SubElement(vis, "material", name=f"{name}_color_{k}")
+        etree.SubElement(color_el, "color", rgba=fmt(rgba))
+
+
+def _resolve_meshes(link: etree._Element, module: ModuleDef) -> None:
+    """Resolve ``link``'s mesh file names relative to the module's own file (the first
+    candidate, or the name as written, where none is found)."""
+    meshes = MeshResolver(base_dir=module.source.parent.resolve())
+    for mesh in link.iter("mesh"):
+        fname = mesh.get("filename")
+        found = meshes.resolve(fname) or (meshes.candidates(fname) or [fname])[0]
+        mesh.set("filename", str(found))
 
 
 def _urdf_text(robot_el: etree._Element) -> str:
