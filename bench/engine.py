@@ -14,7 +14,12 @@ Measured in the same run, from the store's per-cell timings:
 * ``wall_s``: the engine's wall time for the suite (check, plan on the workers, transfer,
   run, store), and ``overhead = (workers x wall_s - core_s) / core_s``: everything the
   engine adds per cell (planning, composing, transfer, storing, and idle workers at the
-  tail) against the core's own time. Target <= 10 %.
+  tail) against the core's own time. Target <= 10 %;
+* where it goes, in worker-seconds against ``core_s`` (the four sum to the overhead): the
+  plan phase (registering the context and the plan tasks with their checks of every
+  cell, ``workers x`` its wall), each cell's own compose and measure on the worker, the
+  rest of the run phase (transfer, scheduling, storing, idle workers at the tail), and
+  the engine's wall outside its phases (finding the pending cells), ``workers x`` it.
 
 On a machine shared with others the workers are slowed alike in both numbers (they are
 measured on the same workers in the same run); the load average is printed beside it.
@@ -78,6 +83,14 @@ def bench_engine(quick: bool) -> dict:
     timings = [(r.metrics or {}).get("timings", {}) for r in rows]
     core = sum(t.get("run", 0.0) for t in timings)
     cpu = sum(t.get("cpu", 0.0) for t in timings)
+    cell_rest = sum(t.get("compose", 0.0) + t.get("measure", 0.0) for t in timings)
+    phases = dict(out.timings)
+    # where the workers' time went (worker-seconds, see the module docstring)
+    plan_s = phases.get("plan", 0.0) + phases.get("register", 0.0)
+    run_s = phases.get("run", 0.0)
+    plan_ws = workers * plan_s
+    run_rest = workers * run_s - core - cell_rest
+    outside = workers * (wall - plan_s - run_s)
     return {
         "cells": out.total,
         "done": out.done,
@@ -89,13 +102,27 @@ def bench_engine(quick: bool) -> dict:
         "core_cpu_s": cpu,
         "overhead": (workers * wall - core) / core if core > 0 else float("nan"),
         "load_average": load0,
+        "phases_s": phases,
+        "breakdown_worker_s": {
+            "plan_phase": plan_ws,
+            "cell_compose_measure": cell_rest,
+            "run_phase_rest": run_rest,
+            "outside_phases": outside,
+        },
     }
 
 
 def lines(r: dict) -> list[str]:
-    return [
+    out = [
         f"engine      {r['cells']} cells of {r['duration_s']:g} s on {r['workers']} workers "
         f"({r['done']} done, {r['failed']} failed): {r['wall_s']:.1f} s wall, core "
         f"{r['core_s']:.1f} s ({r['core_cpu_s']:.1f} s CPU) on the workers: overhead "
         f"{100 * r['overhead']:.1f} % (target <= 10 %; load {r['load_average']})"
     ]
+    b, core = r.get("breakdown_worker_s"), r["core_s"]
+    if b and core > 0:
+        out.append(
+            "            of the core's time: "
+            + ", ".join(f"{k.replace('_', ' ')} {100 * v / core:.1f} %" for k, v in b.items())
+        )
+    return out
