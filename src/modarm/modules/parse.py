@@ -236,6 +236,51 @@ def _check_mass(
 def _parse(path: Path) -> ModuleDef:
     source = str(path)
     robot = parse_xml_file(path)
+    name, meta, kind = _read_header(robot, path, source)
+    links, mass = _read_links(robot, name, source)
+    _check_mass(robot, links, name, kind, source)
+    root, actuated = _read_joints(robot, links, source)
+    _check_meshes(robot, module=name, set_dir=path.parent, source=source)
+    rotor = _read_rotor(robot, actuated, name, source)
+    connectors: dict[str, Connector] = {}
+    for el in robot.findall("connector"):
+        cname = el.get("name")
+        if not cname or cname in connectors:
+            raise ModuleFormatError(
+                f"connector needs a unique name (got '{cname}')", source=source, line=el.sourceline
+            )
+        connectors[cname] = _read_connector(el, cname, links, root, source)
+    if not any(c.is_input for c in connectors.values()):
+        raise ModuleFormatError("module declares no input connector", source=source)
+
+    stripped = copy.deepcopy(robot)
+    for tag in MODARM_TAGS:
+        for el in stripped.findall(tag):
+            stripped.remove(el)
+    return ModuleDef(
+        name=name,
+        kind=kind,
+        description=meta.get("description", ""),
+        source=path,
+        element=stripped,
+        root_link=root,
+        links=tuple(links),
+        actuated_joints=tuple(actuated),
+        mass=mass,
+        rotor_inertia=MappingProxyType(rotor),
+        connectors=MappingProxyType(connectors),
+    )
+
+
+def _read_header(
+    robot: etree._Element, path: Path, source: str
+) -> tuple[str, etree._Element, ModuleKind]:
+    """The module's name (the file stem), its ``<module>`` element and kind.
+
+    Raises:
+        ModuleFormatError: the root is not ``<robot>``, its name is not the file stem, or
+            ``<module kind=...>`` is missing or not a :class:`ModuleKind`.
+    """
     if robot.tag != "robot":
         raise ModuleFormatError(
             f"root element is <{robot.tag}>, expected <robot>", source=source, line=robot.sourceline
@@ -250,8 +295,15 @@ def _parse(path: Path) -> ModuleDef:
     meta = robot.find("module")
     if meta is None:
         raise ModuleFormatError("missing <module kind=...> element", source=source)
-    kind = _enum(ModuleKind, meta, "kind", source=source)
+    return name, meta, _enum(ModuleKind, meta, "kind", source=source)
 
+
+def _read_links(robot: etree._Element, name: str, source: str) -> tuple[list[str], float]:
+    """The link names, in file order, and the module's mass [kg] (inertials checked).
+
+    Raises:
+        ModuleFormatError: a link without a name, twice, or none; NonPhysicalInertiaError.
+    """
     links: list[str] = []
     mass = 0.0
     for link in robot.findall("link"):
@@ -268,8 +320,17 @@ def _parse(path: Path) -> ModuleDef:
             mass += check_inertial(inertial, module=name, link=lname, source=source)
     if not links:
         raise ModuleFormatError("module has no <link>", source=source)
-    _check_mass(robot, links, name, kind, source)
+    return links, mass
 
+
+def _read_joints(robot: etree._Element, links: list[str], source: str) -> tuple[str, list[str]]:
+    """The root link and the actuated joints, in file order: the joints join ``links``
+    into one tree.
+
+    Raises:
+        ModuleFormatError: a joint incomplete, twice, of an unsupported type, on an unknown
+            link, a second parent of a link, an actuated joint malformed, not one root.
+    """
     children: set[str] = set()
     joints: list[str] = []
     actuated: list[str] = []
@@ -312,42 +373,56 @@ def _parse(path: Path) -> ModuleDef:
         children.add(child.get("link"))
         if jtype in ACTUATED_TYPES:
             actuated.append(jname)
-            axis = joint.find("axis")
-            xyz = _floats(
-                axis.get("xyz") if axis is not None else "1 0 0",
-                3,
-                "axis",
-                source=source,
-                line=joint.sourceline,
-            )
-            if np.linalg.norm(xyz) < 1e-9:
-                raise ModuleFormatError(
-                    f"joint '{jname}': zero axis", source=source, line=joint.sourceline
-                )
-            if jtype != "continuous":
-                lim = joint.find("limit")
-                if lim is None:
-                    raise ModuleFormatError(
-                        f"joint '{jname}' ({jtype}) needs <limit>",
-                        source=source,
-                        line=joint.sourceline,
-                    )
-                lo = _float(lim, "lower", source=source)
-                hi = _float(lim, "upper", source=source)
-                if not lo < hi:
-                    raise ModuleFormatError(
-                        f"joint '{jname}': lower {lo} >= upper {hi}",
-                        source=source,
-                        line=lim.sourceline,
-                    )
+            _check_actuated(joint, jname, jtype, source)
     roots = [lk for lk in links if lk not in children]
     if len(roots) != 1:
         raise ModuleFormatError(
             f"module must be a tree with one root link; roots: {roots}", source=source
         )
-    root = roots[0]
-    _check_meshes(robot, module=name, set_dir=path.parent, source=source)
+    return roots[0], actuated
 
+
+def _check_actuated(joint: etree._Element, jname: str, jtype: str, source: str) -> None:
+    """An actuated joint has a non-zero axis and, unless continuous, a ``<limit>`` with
+    lower < upper.
+
+    Raises:
+        ModuleFormatError: it has not.
+    """
+    axis = joint.find("axis")
+    xyz = _floats(
+        axis.get("xyz") if axis is not None else "1 0 0",
+        3,
+        "axis",
+        source=source,
+        line=joint.sourceline,
+    )
+    if np.linalg.norm(xyz) < 1e-9:
+        raise ModuleFormatError(f"joint '{jname}': zero axis", source=source, line=joint.sourceline)
+    if jtype == "continuous":
+        return
+    lim = joint.find("limit")
+    if lim is None:
+        raise ModuleFormatError(
+            f"joint '{jname}' ({jtype}) needs <limit>", source=source, line=joint.sourceline
+        )
+    lo = _float(lim, "lower", source=source)
+    hi = _float(lim, "upper", source=source)
+    if not lo < hi:
+        raise ModuleFormatError(
+            f"joint '{jname}': lower {lo} >= upper {hi}", source=source, line=lim.sourceline
+        )
+
+
+def _read_rotor(
+    robot: etree._Element, actuated: list[str], name: str, source: str
+) -> dict[str, float]:
+    """The reflected rotor inertia [kg.m^2] of each ``<actuator>``, by actuated joint.
+
+    Raises:
+        ModuleFormatError: an actuator on a joint that is not actuated;
+        NonPhysicalInertiaError: a negative inertia.
+    """
     rotor: dict[str, float] = {}
     for act in robot.findall("actuator"):
         jn = act.get("joint")
@@ -364,85 +439,65 @@ def _parse(path: Path) -> ModuleDef:
                 f"rotor inertia {val:g} < 0", module=name, link=jn, source=source
             )
         rotor[jn] = val
+    return rotor
 
-    connectors: dict[str, Connector] = {}
-    for el in robot.findall("connector"):
-        cname = el.get("name")
-        if not cname or cname in connectors:
-            raise ModuleFormatError(
-                f"connector needs a unique name (got '{cname}')", source=source, line=el.sourceline
-            )
-        clink = el.get("link")
-        if clink not in links:
-            raise ModuleFormatError(
-                f"connector '{cname}': unknown link '{clink}'; links: {', '.join(links)}",
-                source=source,
-                line=el.sourceline,
-            )
-        if not el.get("type") or el.get("size") is None:
-            raise ModuleFormatError(
-                f"connector '{cname}' needs 'type' and 'size' (size may be empty: no size)",
-                source=source,
-                line=el.sourceline,
-            )
-        role = _enum(Role, el, "role", source=source)
-        if role in (Role.INPUT, Role.BOTH) and clink != root:
-            raise ModuleFormatError(
-                f"connector '{cname}' ({role.value}) must be on the root link '{root}'",
-                source=source,
-                line=el.sourceline,
-            )
-        twists = _floats(
-            el.get("twists", "0"),
-            len(el.get("twists", "0").split()),
-            "twists",
-            source=source,
-            line=el.sourceline,
-        )
-        origin = el.find("origin")
-        xyz = _floats(
-            origin.get("xyz") if origin is not None else None,
-            3,
-            "origin xyz",
-            source=source,
-            line=el.sourceline,
-        )
-        rpy = _floats(
-            origin.get("rpy") if origin is not None else None,
-            3,
-            "origin rpy",
-            source=source,
-            line=el.sourceline,
-        )
-        connectors[cname] = Connector(
-            name=cname,
-            link=clink,
-            type=el.get("type"),
-            size=el.get("size"),
-            gender=_enum(Gender, el, "gender", source=source),
-            role=role,
-            twists_deg=tuple(twists),
-            xyz=xyz,
-            rpy=rpy,
-            on_root=(clink == root),
-        )
-    if not any(c.is_input for c in connectors.values()):
-        raise ModuleFormatError("module declares no input connector", source=source)
 
-    stripped = copy.deepcopy(robot)
-    for tag in MODARM_TAGS:
-        for el in stripped.findall(tag):
-            stripped.remove(el)
-    return ModuleDef(
-        name=name,
-        kind=kind,
-        description=meta.get("description", ""),
-        source=path,
-        element=stripped,
-        root_link=root,
-        links=tuple(links),
-        actuated_joints=tuple(actuated),
-        mass=mass,
-        rotor_inertia=MappingProxyType(rotor),
-        connectors=MappingProxyType(connectors),
+def _read_connector(
+    el: etree._Element, cname: str, links: list[str], root: str, source: str
+) -> Connector:
+    """The :class:`Connector` ``cname`` of element ``el`` (an input one on the root link).
+
+    Raises:
+        ModuleFormatError: an unknown link, no type or size, a bad role, gender, twist or
+            origin, an input connector off the root link.
+    """
+    clink = el.get("link")
+    if clink not in links:
+        raise ModuleFormatError(
+            f"connector '{cname}': unknown link '{clink}'; links: {', '.join(links)}",
+            source=source,
+            line=el.sourceline,
+        )
+    if not el.get("type") or el.get("size") is None:
+        raise ModuleFormatError(
+            f"connector '{cname}' needs 'type' and 'size' (size may be empty: no size)",
+            source=source,
+            line=el.sourceline,
+        )
+    role = _enum(Role, el, "role", source=source)
+    if role in (Role.INPUT, Role.BOTH) and clink != root:
+        raise ModuleFormatError(
+            f"connector '{cname}' ({role.value}) must be on the root link '{root}'",
+            source=source,
+            line=el.sourceline,
+        )
+    twists = _floats(
+        el.get("twists", "0"),
+        len(el.get("twists", "0").split()),
+        "twists",
+        source=source,
+        line=el.sourceline,
+    )
+    origin = el.find("origin")
+    xyz, rpy = (
+        _floats(
+            origin.get(attr) if origin is not None else None,
+            3,
+            f"origin {attr}",
+            source=source,
+            line=el.sourceline,
+        )
+        for attr in ("xyz", "rpy")
+    )
+    return Connector(
+        name=cname,
+        link=clink,
+        type=el.get("type"),
+        size=el.get("size"),
+        gender=_enum(Gender, el, "gender", source=source),
+        role=role,
+        twists_deg=tuple(twists),
+        xyz=xyz,
+        rpy=rpy,
+        on_root=(clink == root),
     )
