@@ -221,24 +221,39 @@ def prepare(
     x0 = np.concatenate((x0, lag))
     layout = state_layout(law, lag.size)
     module = driver_module(type(law))
-    compiled = config.backend is Backend.FAST
-    cp = tables = None
-    if compiled:
-        try:
-            cp = compiled_plant(plant.model, plant.damping, plant.coulomb)
-            tables = compiled_tables(law.tables())
-        except UnsupportedJointError as err:
-            print(f"modarm: note: running on the plain-Python path: {err}", file=sys.stderr)
-            compiled = False
-    lists = not compiled
-    model = plant.model.copy() if own_model and not compiled else plant.model
-    pl = cp if compiled else PinocchioPlant(model, plant.damping, plant.coulomb)
-    handle = module.Handle(tables if compiled else law.plain_tables())
+    pl, tables, compiled = _run_plant(plant, law, config, own_model)
+    handle = module.Handle(tables)
     if compiled:
         announce_compile(module, law)
     check_contract(law, module, handle, layout, compiled=compiled)
     if isinstance(law, PythonCallback):
         announce_callback(law, config)
+    opt, window = _loop_options(config)
+    rec = _record(opt, n, law.state_size)
+    met = _metrics(plant, opt, lists=not compiled)
+    work = work_buffers(x0, layout, actuation_arrays(actuation, n), lists=not compiled)
+    return Prepared(pl, law, module, handle, layout, work, opt, rec, met, window, compiled)
+
+
+def _run_plant(
+    plant: object, law: KernelController, config: SimulationConfig, own_model: bool
+) -> tuple[object, object, bool]:
+    """(the plant the core runs, the law's tables, compiled?): the compiled plant and
+    tables when ``config.backend`` is FAST and the compiled plant covers the model (else a
+    note on stderr), otherwise the plain Pinocchio plant (on a copy of the model when
+    ``own_model``) and plain tables."""
+    if config.backend is Backend.FAST:
+        try:
+            cp = compiled_plant(plant.model, plant.damping, plant.coulomb)
+            return cp, compiled_tables(law.tables()), True
+        except UnsupportedJointError as err:
+            print(f"modarm: note: running on the plain-Python path: {err}", file=sys.stderr)
+    model = plant.model.copy() if own_model else plant.model
+    return PinocchioPlant(model, plant.damping, plant.coulomb), law.plain_tables(), False
+
+
+def _loop_options(config: SimulationConfig) -> tuple[LoopOptions, tuple[float, float]]:
+    """The driver's :class:`LoopOptions` of ``config`` and its error window (t0, t1) [s]."""
     h = float(config.step)
     n_steps = config.n_steps
     window = config.error_window or error_window(config.duration)
@@ -257,17 +272,28 @@ def prepare(
         lo,
         hi,
     )
-    m = law.state_size
-    n_rec = _count(n_steps, opt.record_every)
-    rec = Record(
+    return opt, window
+
+
+def _record(opt: LoopOptions, n: int, m: int) -> Record:
+    """Zeroed record buffers: (rows, n) each at ``opt.record_every``, z (rows, m) at
+    ``opt.z_every``."""
+    n_rec = _count(opt.n_steps, opt.record_every)
+    return Record(
         np.zeros((n_rec, n)),
         np.zeros((n_rec, n)),
         np.zeros((n_rec, n)),
-        np.zeros((_count(n_steps, opt.z_every), m)),
+        np.zeros((_count(opt.n_steps, opt.z_every), m)),
         np.zeros((n_rec, n)),
         np.zeros((n_rec, n)),
         np.zeros((n_rec, n)),
     )
+
+
+def _metrics(plant: object, opt: LoopOptions, *, lists: bool) -> Metrics:
+    """Zeroed metric accumulators, the steps of :data:`CHECK_TIMES` (-1 beyond the run) and
+    the effort limits [N.m]; Python lists for the plain path (``lists``)."""
+    n, h, n_steps = plant.n, opt.h, opt.n_steps
     checks = [int(round(tc / h)) if tc <= n_steps * h + 1e-12 else -1 for tc in CHECK_TIMES]
     met = Metrics(
         np.zeros(n),
@@ -285,25 +311,13 @@ def prepare(
         np.zeros(n),
         np.zeros(n),
     )
-    if lists:
-        met = Metrics(
-            *([float(v) for v in a] for a in met[:4]),
-            checks,
-            list(met.abs_e_at),
-            *([float(v) for v in a] for a in met[6:]),
-        )
-    return Prepared(
-        pl,
-        law,
-        module,
-        handle,
-        layout,
-        work_buffers(x0, layout, actuation_arrays(actuation, n), lists=lists),
-        opt,
-        rec,
-        met,
-        window,
-        compiled,
+    if not lists:
+        return met
+    return Metrics(
+        *([float(v) for v in a] for a in met[:4]),
+        checks,
+        list(met.abs_e_at),
+        *([float(v) for v in a] for a in met[6:]),
     )
 
 
