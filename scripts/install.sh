@@ -12,6 +12,6 @@ PY=${PYTHON:-python3}
 [ -x .venv/bin/python ] || "$PY" -m venv .venv
 . .venv/bin/activate
 python -m pip install -q --upgrade pip >/dev/null 2>&1 || true
-python -m pip install -q -e ".[test]"
+python -m pip install -q -e ".[test,docs]"
 # compile the simulation core once (numba, ~30 s), so a first run does not wait for it
 python -m modarm.sim.warmup

@@ -5,7 +5,8 @@
 # test file on one of them so that its module fixtures run once; MODARM_TEST_WORKERS sets
 # the number), then the slow suite (python -m pytest -q -m slow, one process: the 600 s
 # long-run guard, the 20 s runs on every assembly, the reference-backend claim, the Dask
-# cluster with a worker killed; README "Tests" says what and how long).
+# cluster with a worker killed; docs/guide/development.md "Tests" says what and how long).
+# Before them: the documentation site is built with warnings as errors (docs.sh).
 #
 #   bash scripts/test.sh            both suites (this is what CI runs: .ci/run)
 #   bash scripts/test.sh --fast     the default suite only (a few minutes)
@@ -22,6 +23,7 @@ esac
 bash scripts/install.sh
 . .venv/bin/activate
 bash scripts/wheel_check.sh
+bash scripts/docs.sh "$(mktemp -d)/html"   # the documentation site, warnings as errors
 for suite in $suites; do
   start=$(date +%s)
   rc=0

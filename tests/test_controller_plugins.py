@@ -108,11 +108,12 @@ def test_params_parse_numbers_and_per_joint_values():
         registry.parse_params(["kp=1", "kp=2"])
 
 
-def test_the_readme_controller_runs_as_written(tmp_path, capsys):
-    """The README's "Bring your own controller" block, saved as my_laws.py, is a controller
-    whose evaluate is its kernel; it runs from its file by name (plain path: no compile)."""
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    section = readme[readme.index("## Bring your own controller") :]
+def test_the_guide_controller_runs_as_written(tmp_path, capsys):
+    """The user guide's "Bring your own controller" block (docs/guide/controllers.md), saved
+    as my_laws.py, is a controller whose evaluate is its kernel; it runs from its file by name
+    (plain path: no compile)."""
+    guide = (Path(__file__).resolve().parents[1] / "docs/guide/controllers.md").read_text()
+    section = guide[guide.index("# Bring your own controller") :]
     code = section[section.index("```python") + len("```python") : section.index("```\n\n")]
     (tmp_path / "my_laws.py").write_text(code)
     cls = registry.resolve(f"{tmp_path / 'my_laws.py'}:MyPD").cls

@@ -234,8 +234,8 @@ def module_files(folder: LibraryFolder | Path) -> list[Path]:
         else:
             what = (
                 "holds no module file (*.urdf, in it or in a sub-folder not starting with "
-                "'.' or '_'); check the path, or write a module there (see the README, "
-                "'Bring your own modules')"
+                "'.' or '_'); check the path, or write a module there (see "
+                "docs/guide/modules.md, 'Your own modules beside the shipped ones')"
             )
         raise LibraryFolderError(str(root), what, origin=origin)
     return files

@@ -40,7 +40,7 @@ LEARNED_CAPTION = (
     "(1/r = 200 for r = 2 rho^2 = 0.005) and the switching term sgn(s) p_hat, not by "
     "f_hat and g_hat."
 )
-"""Caption of ``fig_learned.png`` (also in the README)."""
+"""Caption of ``fig_learned.png`` (also in docs/guide/reproducing.md)."""
 
 
 def figure_title(config: str, controller: str, what: str) -> str:
