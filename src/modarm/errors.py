@@ -184,8 +184,9 @@ class LibraryFolderError(ModuleLibraryError, ValueError):
     """A folder of the module search path does not exist, is not a folder, or holds no module.
 
     Attributes:
-        folder: the folder. origin: where it came from (``--modules``, ``MODARM_MODULES``,
-        an assembly's or inventory's ``library:``, the shipped library).
+        folder: the folder.
+        origin: where it came from (``--modules``, ``MODARM_MODULES``, an assembly's or
+            inventory's ``library:``, the shipped library).
     """
 
     def __init__(self, folder: str, message: str, *, origin: str = ""):

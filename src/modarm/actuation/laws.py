@@ -6,7 +6,7 @@ same source (the fast loop). Arrays follow the named layouts of
 :mod:`modarm.actuation.layout` (``P`` parameters, ``S`` state, ``C`` settings).
 
 Per joint i, with the controller's command u (N.m), the drive's effort limit
-tau_max, its no-load speed qd_max, the control period T_s and the step h:
+tau_max, its no-load speed qd_max, the control period T_s and the step h::
 
     saturation            sat(u) = min(max(u, -tau_max), tau_max)
     computation delay     the drive tracks sat(u_{k-1}) over [t_k, t_{k+1}) (u_{-1} = 0)

@@ -6,6 +6,7 @@ Tables of :mod:`~modarm.control.law`:
   adaptation gains and the named deviations) as a row indexed by ``law.G_*``;
 * :func:`fuzzy_tables` - the membership sets of q_i, qd_i and |s_i| and the rule base
   of f_hat_i as a :class:`~modarm.fuzzy.kernels.FuzzyTables`;
+
 (:mod:`modarm.fuzzy.tables` builds the set tables and, ``as_lists``, their plain-Python
 form.)
 """

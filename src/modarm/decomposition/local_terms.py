@@ -1,6 +1,6 @@
 """The local terms of eq. (2): M_i(q_i), C_i(q_i, qd_i) qd_i and G_i(q_i).
 
-Each joint i of eq. (1) is split into a local subsystem and an interconnection, eq. (2):
+Each joint i of eq. (1) is split into a local subsystem and an interconnection, eq. (2)::
 
     M_i(q_i) qdd_i + C_i(q_i, qd_i) qd_i + G_i(q_i) + Z_i(q, qd, qdd) = u_i        (2)
 
@@ -10,7 +10,7 @@ precise in two named ways (:class:`LocalSplit`):
 ``AVERAGE`` (default): a local term is *the part of the full expression that does not
 depend on the other joints*, i.e. its mean over the angles of all other revolute joints
 (uniform on the circle, independently), with the other joints' velocities and
-accelerations set to zero and the other prismatic joints held at their nominal value:
+accelerations set to zero and the other prismatic joints held at their nominal value::
 
     M_i(q_i)       = < M_ii(q) >_others
     C_i(q_i, qd_i) = k_i(q_i) qd_i,   k_i(q_i) = < Gamma_iii(q) >_others

@@ -1,6 +1,6 @@
 """Run events on the plant's tables: what changes, at which step.
 
-:func:`schedule` turns the events of :mod:`modarm.tasks.events` into :class:`Switch`es,
+:func:`schedule` turns the events of :mod:`modarm.tasks.events` into switches (:class:`Switch`),
 each a step k_e (the event acts at t_e = k_e h, at a step boundary, so no integration step
 straddles it) and an in-place change of the simulated plant's tables:
 

@@ -12,29 +12,29 @@ server's stderr only).
 
 API (``GET`` reads, ``POST`` changes state):
 
-=====================  ==========================================================
-``GET /api/state``     the draft, free connectors, joints, choices
-``GET /api/library``   the module sets and their modules
-``GET /api/scene``     the Meshcat commands of the current view
-``GET /api/job``       the simulation's progress
-``GET /api/files``     the assemblies that can be opened
-``POST /api/new``      an empty world (name, set, base pose, gravity)
-``POST /api/settings`` name, base pose, gravity changed in place
-``POST /api/options``  the mates of a module on a free connector
-``POST /api/attach``   mate a module; ``/api/undo``, ``/api/redo``
-``POST /api/candidate`` draw a mate before committing it; ``/api/clear_candidate``
-``POST /api/instance`` what an instance may become (twists, replacements)
-``POST /api/delete``   remove an instance and what hangs from it
-``POST /api/retwist``  change an instance's twist; ``/api/replace`` its module
-``POST /api/open``     open an assembly (file in the readable folders, shipped name)
-``POST /api/save``     save YAML or URDF (output folder only; 409 if it exists and
-                       ``overwrite`` is not set)
-``POST /api/pose``     joint sliders -> Meshcat commands
-``POST /api/verify``   the verify table
-``POST /api/simulate`` start a run; ``/api/replay`` its replay scene; ``GET /api/run``
-                       its summary, metrics and plotted series
-``POST /api/export``   the offline HTML replay (output folder only)
-=====================  ==========================================================
+=========================  ==========================================================
+``GET /api/state``         the draft, free connectors, joints, choices
+``GET /api/library``       the module sets and their modules
+``GET /api/scene``         the Meshcat commands of the current view
+``GET /api/job``           the simulation's progress
+``GET /api/files``         the assemblies that can be opened
+``POST /api/new``          an empty world (name, set, base pose, gravity)
+``POST /api/settings``     name, base pose, gravity changed in place
+``POST /api/options``      the mates of a module on a free connector
+``POST /api/attach``       mate a module; ``/api/undo``, ``/api/redo``
+``POST /api/candidate``    draw a mate before committing it; ``/api/clear_candidate``
+``POST /api/instance``     what an instance may become (twists, replacements)
+``POST /api/delete``       remove an instance and what hangs from it
+``POST /api/retwist``      change an instance's twist; ``/api/replace`` its module
+``POST /api/open``         open an assembly (file in the readable folders, shipped name)
+``POST /api/save``         save YAML or URDF (output folder only; 409 if it exists and
+                           ``overwrite`` is not set)
+``POST /api/pose``         joint sliders -> Meshcat commands
+``POST /api/verify``       the verify table
+``POST /api/simulate``     start a run; ``/api/replay`` its replay scene; ``GET /api/run``
+                           its summary, metrics and plotted series
+``POST /api/export``       the offline HTML replay (output folder only)
+=========================  ==========================================================
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ def map_tasks(
     on_done: Callable[[object], None] | None = None,
     cost: Sequence[float] | None = None,
 ) -> list:
-    """[fn(*task) for task in tasks], on ``jobs`` worker processes when jobs > 1.
+    """``[fn(*task) for task in tasks]``, on ``jobs`` worker processes when jobs > 1.
 
     Args:
         fn: a module-level (picklable) function.

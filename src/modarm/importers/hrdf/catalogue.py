@@ -211,16 +211,16 @@ def link_output(
 
     e = extension [m], t = twist [rad], d = :data:`LINK_EDGE_TO_CENTER`:
 
-    ===================== ===================================== ==============================
-    input -> output       xyz                                   rpy
-    ===================== ===================================== ==============================
-    RightAngle -> RA      (e, -d sin t, d (1 + cos t))          (t, 0, 0)
-    RightAngle -> Inline  (e, 0, d)                             (pi/2, t + pi/2, pi/2)
-    RightAngle -> None    (e, 0, d)                             (pi/2, t + pi/2, pi/2)
-    Inline -> RightAngle  (d sin(t - pi/2), -d cos(t - pi/2), e) (pi/2, -pi/2, t - pi/2)
-    Inline -> Inline      (0, 0, e)                             (0, 0, t)
-    Inline -> None        (0, 0, e)                             (0, 0, t)
-    ===================== ===================================== ==============================
+    ===================== ======================================= ==============================
+    input -> output       xyz                                     rpy
+    ===================== ======================================= ==============================
+    RightAngle -> RA      (e, -d sin t, d (1 + cos t))            (t, 0, 0)
+    RightAngle -> Inline  (e, 0, d)                               (pi/2, t + pi/2, pi/2)
+    RightAngle -> None    (e, 0, d)                               (pi/2, t + pi/2, pi/2)
+    Inline -> RightAngle  (d sin(t - pi/2), -d cos(t - pi/2), e)  (pi/2, -pi/2, t - pi/2)
+    Inline -> Inline      (0, 0, e)                               (0, 0, t)
+    Inline -> None        (0, 0, e)                               (0, 0, t)
+    ===================== ======================================= ==============================
     """
     d, e, t = LINK_EDGE_TO_CENTER, extension, twist
     if inp is LinkEnd.RIGHT_ANGLE:
