@@ -9,7 +9,7 @@ RX, RY, RZ, RevoluteUnaligned, PX, PY, PZ, PrismaticUnaligned). It reproduces
 the compiled driver (:mod:`modarm.sim.driver`, :mod:`modarm.sim.compiled`) run the closed
 loop chunk by chunk in one compiled call.
 
-Per joint i with parent p, placement ^pM_i = M_P,i M_J(q_i) (R, t), motion subspace S_i:
+Per joint i with parent p, placement ^pM_i = M_P,i M_J(q_i) (R, t), motion subspace S_i::
 
     pass 1: v_i = ^iX_p v_p + S_i qd_i,  c_i = v_i x (S_i qd_i),  IA_i = I_i,  pA_i = v_i x* I_i v_i
     pass 2: U_i = IA_i S_i,  D_i = S_i^T U_i + armature_i,  u_i = tau_i - S_i^T pA_i,
