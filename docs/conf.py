@@ -99,6 +99,7 @@ def setup(app):
     app.connect("autodoc-process-docstring", _literal_bars)
 
 
+highlight_language = "none"  # a literal block of a docstring is text (formulas), not Python
 html_theme = "furo"
 html_title = "modarm"
 html_static_path: list[str] = []
