@@ -1,6 +1,8 @@
-"""Build hook: the wheel carries the module library, the assemblies and the inventories.
+"""Build hook: the wheel carries the module library, the assemblies, the inventories and the
+benchmark suites.
 
-The repository keeps ``modules/``, ``assemblies/`` and ``inventories/`` at its root;
+The repository keeps ``modules/``, ``assemblies/``, ``inventories/`` and ``benchmarks/`` at
+its root;
 ``build_py`` copies them, with every sub-folder and file (meshes, licences), into
 ``modarm/data/`` of the build, where :mod:`modarm.util.paths` finds them with
 ``importlib.resources``. An editable install reads them from the source tree instead.
@@ -13,7 +15,7 @@ from pathlib import Path
 from setuptools import setup
 from setuptools.command.build_py import build_py
 
-DATA_FOLDERS = ("modules", "assemblies", "inventories")
+DATA_FOLDERS = ("modules", "assemblies", "inventories", "benchmarks")
 
 
 class BuildPyWithData(build_py):

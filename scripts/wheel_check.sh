@@ -25,7 +25,7 @@ WHEEL=$(ls "$WORK"/dist/modarm-*.whl)
 "$PY" - "$WHEEL" <<'PYEOF'
 import sys, zipfile
 names = zipfile.ZipFile(sys.argv[1]).namelist()
-for folder in ("modules", "assemblies", "inventories"):
+for folder in ("modules", "assemblies", "inventories", "benchmarks"):
     n = sum(1 for x in names if x.startswith(f"modarm/data/{folder}/") and not x.endswith("/"))
     if n == 0:
         sys.exit(f"wheel check: {sys.argv[1]} has no modarm/data/{folder}/ files")

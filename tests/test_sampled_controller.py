@@ -188,7 +188,7 @@ def test_prediction_and_bad_options_are_refused_by_name(case):
         SampledFuzzyController(case.reference, plant, "hebi", elements="default+prediction")
     with pytest.raises(SampledDesignError, match="boundary_layer"):
         SampledFuzzyController(case.reference, plant, "hebi", elements="boundary_lair")
-    with pytest.raises(SampledDesignError, match="control_period"):
+    with pytest.raises(SampledDesignError, match="control period"):
         SampledFuzzyController(case.reference, plant, "ideal")
     with pytest.raises(SampledDesignError, match="segment"):
         SampledFuzzyController(case.reference, plant, "hebi", bound="whole")

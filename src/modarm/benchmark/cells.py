@@ -309,10 +309,12 @@ def expand_cells(
     profiles: tuple[SuiteProfile, ...],
     tasks: tuple[SuiteTask, ...],
 ) -> list[Cell]:
-    """Every cell, in report order: assembly, task, profile, controller.
+    """Every cell, in report order: assembly, task, profile, controller (a controller only
+    under the profiles its entry's ``profiles`` patterns name, all when it names none).
 
     Raises:
-        SuiteError: a task whose ``assemblies`` patterns match no assembly.
+        SuiteError: a task whose ``assemblies`` patterns match no assembly, a controller
+            whose ``profiles`` patterns match no profile.
     """
     base = base_options(suite)
     for t in tasks:
@@ -322,6 +324,13 @@ def expand_cells(
                 f"task '{t.name}' applies to no assembly of the suite",
                 allowed=", ".join(a.name for a in assemblies),
             )
+    for c in controllers:
+        if not any(runs_under(c, p) for p in profiles):
+            raise suite.error(
+                f"{c.entry.key}.profiles",
+                f"controller '{c.name}' runs under no profile of the suite",
+                allowed=", ".join(p.name for p in profiles),
+            )
     return [
         make_cell(a, c, p, t, base)
         for a in assemblies
@@ -329,7 +338,14 @@ def expand_cells(
         if t.applies_to(a.name)
         for p in profiles
         for c in controllers
+        if runs_under(c, p)
     ]
+
+
+def runs_under(controller: SuiteController, profile: SuiteProfile) -> bool:
+    """Whether ``controller`` runs under ``profile`` (its entry's ``profiles`` patterns)."""
+    pats = controller.entry.profiles
+    return not pats or any(fnmatch.fnmatchcase(profile.name, p) for p in pats)
 
 
 def simulate_arguments(target: str, options: RunOptions, events: tuple[str, ...] = ()) -> list[str]:

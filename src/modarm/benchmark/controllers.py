@@ -154,14 +154,17 @@ def _param_value(suite: Suite, at: str, value: object) -> object:
 
 
 def constructor_parameters(cls: type) -> tuple[list[str], bool]:
-    """The keyword parameters ``cls(reference, ...)`` takes (``plant``, which the core
-    passes, and ``label`` left out) and whether it takes any (``**kwargs``)."""
+    """The keyword parameters ``cls(reference, ...)`` takes (``plant`` and ``drive``, which
+    the core passes, and ``label`` left out) and whether it takes any (``**kwargs``)."""
+    from modarm.control.registry import CORE_PASSED
+
     sig = inspect.signature(cls)
     params = list(sig.parameters.values())[1:]
     names = [
         p.name
         for p in params
-        if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY) and p.name not in ("plant", "label")
+        if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)
+        and p.name not in (*CORE_PASSED, "label")
     ]
     return names, any(p.kind is p.VAR_KEYWORD for p in params)
 

@@ -27,6 +27,7 @@ Format (every key but ``suite`` and ``assemblies`` optional)::
       - {name: fuzzy_robust, controller: fuzzy, params: {robust: true}}
       - {name: pd, controller: pd, gains: fair}
       - {name: fuzzy_rho, controller: fuzzy, grid: {rho: [0.02, 0.05, 0.1]}}
+      - {name: design_ct, controller: fuzzy_sampled, params: {profile: hebi}, profiles: [ideal]}
     profiles: [ideal, module, hebi, {name: hebi_2ms, profile: hebi, control_period: 2e-3}]
     tasks:
       - default                     # modarm simulate's reference (the paper's on paper_a/b)
@@ -75,7 +76,7 @@ ASSEMBLY_KEYS = (
     "enumerate",
     "seed",
 )
-CONTROLLER_KEYS = ("name", "controller", "gains", "params", "grid")
+CONTROLLER_KEYS = ("name", "controller", "gains", "params", "grid", "profiles")
 PROFILE_KEYS = ("name", "profile")
 TASK_KEYS = (
     "name",
@@ -140,6 +141,7 @@ class ControllerEntry:
         params: fixed parameters, (name, value) pairs in the file's order.
         grid: parameters to vary, (name, values) pairs; the cartesian product runs.
         key: where it is in the suite.
+        profiles: patterns of the profiles (their suite names) it runs under (empty: all).
     """
 
     name: str
@@ -148,6 +150,7 @@ class ControllerEntry:
     gains: str | None = None
     params: tuple[tuple[str, object], ...] = ()
     grid: tuple[tuple[str, tuple[object, ...]], ...] = ()
+    profiles: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -389,9 +392,14 @@ def _controller(r: _Reader, item: object, key: str) -> ControllerEntry | None:
         if k in dict(params):
             r.problem(f"{key}.grid.{k}", f"'{k}' is both a fixed parameter and a grid entry")
         grid.append((k, values))
+    pats = tuple(
+        p
+        for i, p in enumerate(r.items(m.get("profiles"), f"{key}.profiles"))
+        if r.text(p, f"{key}.profiles[{i}]")
+    )
     if not (ctrl and name):
         return None
-    return ControllerEntry(name, ctrl, key, gains, params, tuple(grid))
+    return ControllerEntry(name, ctrl, key, gains, params, tuple(grid), pats)
 
 
 def _profile(r: _Reader, item: object, key: str) -> ProfileEntry | None:

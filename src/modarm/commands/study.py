@@ -10,12 +10,12 @@ from __future__ import annotations
 import argparse
 
 from modarm.commands._cli import add_subcommands, run_subcommand
-from modarm.commands._studies import attenuation, robustness
+from modarm.commands._studies import attenuation, deploy, robustness
 
 NAME = "study"
-HELP = "studies of the paper's claims (attenuation, robustness)"
+HELP = "studies of the paper's claims (attenuation, robustness, deploy)"
 
-STUDIES = (attenuation, robustness)
+STUDIES = (attenuation, robustness, deploy)
 """The study modules, in help order."""
 
 

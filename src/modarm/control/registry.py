@@ -17,7 +17,9 @@ Each resolves to a :class:`ControllerSource` (the class and where it came from) 
 fails with :class:`~modarm.errors.UnknownControllerError` saying what was looked for,
 where, and the valid names. :func:`build` constructs the controller from a reference,
 the plant and keyword parameters (``--param kp=300,200``: :func:`parse_params`),
-passing the plant to a constructor that takes one (``plant``: a model-based law's model).
+passing the plant to a constructor that takes one (``plant``: a model-based law's model)
+and the run's actuator profile to one that takes ``drive`` (a law designed for the drive it
+runs on, e.g. ``fuzzy_sampled``); neither is a ``--param``.
 """
 
 from __future__ import annotations
@@ -227,9 +229,16 @@ def parse_params(items: list[str] | tuple[str, ...]) -> dict[str, object]:
     return out
 
 
-def build(cls: type, reference, plant, params: dict | None = None) -> Controller:
-    """``cls(reference, [plant=plant,] **params)``: a controller of ``cls`` tracking
-    ``reference``; ``plant`` is passed when the constructor has a ``plant`` parameter.
+CORE_PASSED = ("plant", "drive")
+"""Constructor parameters the core passes itself (never ``--param``): the plant and the run's
+actuator profile."""
+
+
+def build(cls: type, reference, plant, params: dict | None = None, drive=None) -> Controller:
+    """``cls(reference, [plant=plant,] [drive=drive,] **params)``: a controller of ``cls``
+    tracking ``reference``; ``plant`` is passed when the constructor has a ``plant``
+    parameter, ``drive`` (the run's :class:`~modarm.actuation.profile.ActuatorProfile`, None
+    when the caller has none) when it has a ``drive`` parameter.
 
     Raises:
         ControllerConfigError: a parameter the constructor does not take (the message lists
@@ -242,7 +251,7 @@ def build(cls: type, reference, plant, params: dict | None = None) -> Controller
         for p in list(sig.parameters.values())[1:]
         if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)
     ]
-    names = [p.name for p in accepted if p.name != "plant"]
+    names = [p.name for p in accepted if p.name not in CORE_PASSED]
     takes_any = any(p.kind is p.VAR_KEYWORD for p in sig.parameters.values())
     unknown = sorted(set(params) - set(names))
     if unknown and not takes_any:
@@ -253,6 +262,8 @@ def build(cls: type, reference, plant, params: dict | None = None) -> Controller
     kwargs = dict(params)
     if "plant" in sig.parameters:
         kwargs["plant"] = plant
+    if "drive" in sig.parameters:
+        kwargs["drive"] = drive
     missing = [p.name for p in accepted if p.default is p.empty and p.name not in kwargs]
     if missing:
         raise ControllerConfigError(

@@ -24,7 +24,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from modarm.control.decentralized import DecentralizedController
 from modarm.decomposition import (
     Decomposition,
     LocalSplit,
@@ -34,6 +33,7 @@ from modarm.decomposition import (
     minimax_fit,
 )
 from modarm.errors import VerificationError
+from modarm.hinf.constants import LawConstants, law_constants
 from modarm.results.result import SimulationResult
 
 FIT_STRIDE = 20
@@ -128,21 +128,20 @@ class ApproximationError:
         return np.abs(self.w1) + np.abs(self.w2)
 
 
-def _check(result: SimulationResult, controller: object) -> DecentralizedController:
-    if not isinstance(controller, DecentralizedController):
-        raise VerificationError("eq. (16)-(21) apply to the fuzzy controller only")
+def _check(result: SimulationResult, controller: object) -> LawConstants:
+    const = law_constants(controller)  # eq. (16)-(21) apply to the fuzzy laws only
     if result.t.size < 2:
         raise VerificationError("the run has fewer than 2 record samples")
-    return controller
+    return const
 
 
-def _sliding(result: SimulationResult, controller: DecentralizedController, idx) -> np.ndarray:
-    return filtered_error(result.e[idx], result.ed[idx], controller.params.p)
+def _sliding(result: SimulationResult, const: LawConstants, idx) -> np.ndarray:
+    return filtered_error(result.e[idx], result.ed[idx], const.p)  # s_i = e_i^T P_i B_i
 
 
 def fit_optimal_parameters(
     result: SimulationResult,
-    controller: DecentralizedController,
+    controller: object,
     decomposition: Decomposition,
     *,
     fit_stride: int = FIT_STRIDE,
@@ -153,7 +152,8 @@ def fit_optimal_parameters(
 
     Args:
         result: a run of ``controller`` (q, qd, tau at the record times).
-        controller: the fuzzy controller of the run (its bases and P).
+        controller: the fuzzy law of the run (its bases and P_i,
+            :func:`~modarm.hinf.constants.law_constants`).
         decomposition: f_i, g_i, h_i of eq. (5) (AVERAGE or FROZEN split).
         fit_stride: record samples per LP sample of d_ij.
         theta_stride: record samples per LP sample of theta*.
@@ -169,7 +169,7 @@ def fit_optimal_parameters(
     idx = np.arange(0, result.t.size, max(1, int(theta_stride)))
     q, qd, s = result.q[idx], result.qd[idx], _sliding(result, ctrl, idx)
     p_true = decomposition.n * bound.strength * assumption2_weights(s)  # eq. (18)
-    jc = ctrl.joints[0]
+    jc = ctrl.joint
     thetas: dict[str, list] = {k: [] for k in ("f", "g", "p")}
     sups: dict[str, list] = {k: [] for k in ("f", "g", "p")}
     for i, sub in enumerate(decomposition.subsystems):
@@ -199,7 +199,7 @@ def fit_optimal_parameters(
 
 def approximation_errors(
     result: SimulationResult,
-    controller: DecentralizedController,
+    controller: object,
     fits: Sequence[tuple[Decomposition, OptimalParameters]],
     *,
     chunk: int = 20_000,
@@ -209,7 +209,7 @@ def approximation_errors(
     The fuzzy bases are evaluated once per chunk of ``chunk`` samples and shared.
     """
     ctrl = _check(result, controller)
-    jc = ctrl.joints[0]
+    jc = ctrl.joint
     total, n = result.q.shape
     w1 = [np.empty((total, n)) for _ in fits]
     w2 = [np.empty((total, n)) for _ in fits]

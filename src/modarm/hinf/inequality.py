@@ -30,8 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from modarm.control.decentralized import DecentralizedController
 from modarm.errors import VerificationError
+from modarm.hinf.constants import law_constants
 from modarm.hinf.disturbance import OptimalParameters
 
 V_PARTS = ("e", "theta_f", "theta_g", "theta_p")
@@ -55,24 +55,28 @@ def tracking_cost(e0: np.ndarray, e1: np.ndarray, q: np.ndarray) -> np.ndarray:
 
 
 def lyapunov_parts(
-    controller: DecentralizedController,
+    controller: object,
     theta: OptimalParameters,
     e0: np.ndarray,
     e1: np.ndarray,
     z: np.ndarray,
 ) -> dict[str, np.ndarray]:
-    """The four sums of V (eq. 31), each shape (K,), at K samples of e0, e1 (K, n), z (K, m)."""
-    prm = controller.params
-    p = prm.p
-    jc = controller.joints[0]
+    """The four sums of V (eq. 31), each shape (K,), at K samples of e0, e1 (K, n), z (K, m);
+    each joint with its own P_i and eta_i (:func:`~modarm.hinf.constants.law_constants`)."""
+    c = law_constants(controller)
+    jc = c.joint
     parts = {k: np.zeros(e0.shape[0]) for k in V_PARTS}
-    parts["e"] = 0.5 * tracking_cost(e0, e1, p)
-    for i in range(controller.n):
-        zi = z[:, controller.joint_slice(i)]
+    if np.all(c.p == c.p[0]):
+        parts["e"] = 0.5 * tracking_cost(e0, e1, c.p[0])
+    else:
+        for i in range(c.n):
+            parts["e"] += 0.5 * tracking_cost(e0[:, i : i + 1], e1[:, i : i + 1], c.p[i])
+    for i in range(c.n):
+        zi = z[:, c.slices[i]]
         for key, sl, star, eta in (
-            ("theta_f", jc.slice_f, theta.theta_f[i], prm.eta_f),
-            ("theta_g", jc.slice_g, theta.theta_g[i], prm.eta_g),
-            ("theta_p", jc.slice_p, theta.theta_p[i], prm.eta_p),
+            ("theta_f", jc.slice_f, theta.theta_f[i], c.eta_f[i]),
+            ("theta_g", jc.slice_g, theta.theta_g[i], c.eta_g[i]),
+            ("theta_p", jc.slice_p, theta.theta_p[i], c.eta_p[i]),
         ):
             parts[key] += ((star - zi[:, sl]) ** 2).sum(axis=1) / (2.0 * eta)  # (22)-(24)
     return parts
@@ -87,10 +91,11 @@ class WindowTerms:
         v_t0, v_end: the parts of V (eq. 31) at t0 and T, keys :data:`V_PARTS`.
         int_eqe: int e^T Q e dt over the window.
         int_w2: int |w|^2 dt over the window [rad^2/s^3].
-        rho: the attenuation level.
+        rho: the attenuation level (per-joint levels: the largest rho_i).
         inside_residual_set: fraction of the window with |e| <= rho |w| / sqrt(lambda_min(Q)).
         min_margin: min over the z-record times T' > t0 of RHS - LHS on [t0, T']
             (at T' = t0 both sides are 2 V(t0)).
+        int_rho2_w2: int sum_i rho_i^2 w_i^2 dt for per-joint levels (None: rho^2 int_w2).
     """
 
     t0: float
@@ -102,6 +107,7 @@ class WindowTerms:
     rho: float
     inside_residual_set: float
     min_margin: float
+    int_rho2_w2: float | None = None
 
     @property
     def two_v_t0(self) -> float:
@@ -115,7 +121,9 @@ class WindowTerms:
 
     @property
     def rho2_int_w2(self) -> float:
-        """rho^2 int |w|^2 dt."""
+        """rho^2 int |w|^2 dt (per-joint levels: int sum_i rho_i^2 w_i^2 dt)."""
+        if self.int_rho2_w2 is not None:
+            return self.int_rho2_w2
         return self.rho**2 * self.int_w2
 
     @property
@@ -195,6 +203,7 @@ def window_terms(
     v: dict[str, np.ndarray],
     rho: float,
     t0: float,
+    rho2_w2: np.ndarray | None = None,
 ) -> WindowTerms:
     """The terms of eq. (44) on [t0, t[-1]].
 
@@ -204,6 +213,7 @@ def window_terms(
         t_z: controller-state record times (Nz,), a subset of t; v: :func:`lyapunov_parts`
             at t_z.
         rho: the attenuation level. t0: window start, a time of both records [s].
+        rho2_w2: sum_i rho_i^2 w_i^2 at t, (N,), for per-joint levels (None: rho^2 w2).
     """
     k0 = _index(t, t0, "t0")
     kz0 = _index(t_z, t0, "t0")
@@ -212,6 +222,7 @@ def window_terms(
     tt = t[k0:]
     c_eqe = cumulative_trapezoid(eqe[k0:], tt)
     c_w2 = cumulative_trapezoid(w2[k0:], tt)
+    c_rw2 = rho**2 * c_w2 if rho2_w2 is None else cumulative_trapezoid(rho2_w2[k0:], tt)
     frac = cumulative_trapezoid(residual[k0:], tt)[-1] / (tt[-1] - tt[0]) if tt.size > 1 else 1.0
     # (44) at every z-record time T' >= t0
     idx = np.searchsorted(tt, t_z[kz0:])
@@ -219,7 +230,7 @@ def window_terms(
     if not np.allclose(tt[idx], t_z[kz0:], atol=1e-12):
         raise VerificationError("controller-state record times are not record times")
     vz = sum(v.values())[kz0:]
-    margin = ((2 * vz[0] + rho**2 * c_w2[idx]) - (2 * vz + c_eqe[idx]))[1:]
+    margin = ((2 * vz[0] + c_rw2[idx]) - (2 * vz + c_eqe[idx]))[1:]
     return WindowTerms(
         float(t0),
         float(t[-1]),
@@ -230,6 +241,7 @@ def window_terms(
         float(rho),
         float(frac),
         float(margin.min()) if margin.size else 0.0,
+        None if rho2_w2 is None else float(c_rw2[-1]),
     )
 
 

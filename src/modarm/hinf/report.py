@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from modarm.control.decentralized import DecentralizedController
 from modarm.decomposition import Decomposition, LocalSplit
 from modarm.errors import VerificationError
+from modarm.hinf.constants import law_constants
 from modarm.hinf.disturbance import (
     FIT_STRIDE,
     THETA_STRIDE,
@@ -126,7 +126,7 @@ class HinfReport:
 
 def hinf_check(
     result: SimulationResult,
-    controller: DecentralizedController,
+    controller: object,
     decompositions: Sequence[Decomposition],
     *,
     window_starts: Sequence[float] = WINDOW_STARTS,
@@ -138,17 +138,18 @@ def hinf_check(
     Args:
         result: a run of ``controller``; its record rate is the integrals' resolution, and
             the controller-state record times must be record times.
-        controller: the fuzzy controller of the run.
+        controller: the fuzzy law of the run (the paper's, or one with per-joint
+            constants: :func:`~modarm.hinf.constants.law_constants`).
         decompositions: one or more decompositions of the run's plant.
         window_starts: window starts t0 [s] (record times).
         fit_stride: record samples per LP sample of d_ij (eq. 13).
         theta_stride: record samples per LP sample of theta* (eq. 16-18).
     """
-    if not isinstance(controller, DecentralizedController):
-        raise VerificationError("the H-infinity check applies to the fuzzy controller only")
+    const = law_constants(controller)  # the fuzzy laws only (a named error otherwise)
     if not decompositions:
         raise VerificationError("give at least one decomposition")
-    prm = controller.params
+    rho_all = const.uniform_rho
+    rho = float(const.rho.max()) if rho_all is None else rho_all
     t = result.t
     iz = np.clip(np.searchsorted(t, result.t_z), 0, t.size - 1)
     if not np.allclose(t[iz], result.t_z, atol=1e-12):
@@ -156,7 +157,7 @@ def hinf_check(
             "controller-state record times are not a subset of the record times; "
             "use record_every dividing state_record_every"
         )
-    qm = np.asarray(prm.q)
+    qm = const.q
     eqe = tracking_cost(result.e, result.ed, qm)
     lam = float(np.linalg.eigvalsh(qm).min())
     e_norm = np.sqrt((result.e**2 + result.ed**2).sum(axis=1))
@@ -176,10 +177,15 @@ def hinf_check(
         w = err.w
         w2 = (w**2).sum(axis=1)
         c_w2 = cumulative_trapezoid(w2, t)
-        residual = (e_norm <= prm.rho * np.sqrt(w2) / np.sqrt(lam)).astype(float)  # (43)
+        if rho_all is None:  # per-joint levels: sum_i rho_i^2 w_i^2
+            rw2 = (w**2 * const.rho**2).sum(axis=1)
+            residual = (e_norm <= np.sqrt(rw2) / np.sqrt(lam)).astype(float)  # (43)
+        else:
+            rw2 = None
+            residual = (e_norm <= rho * np.sqrt(w2) / np.sqrt(lam)).astype(float)  # (43)
         v = lyapunov_parts(controller, th, result.e[iz], result.ed[iz], result.z)
         windows = tuple(
-            window_terms(t, eqe, w2, residual, result.t_z, v, prm.rho, t0) for t0 in starts
+            window_terms(t, eqe, w2, residual, result.t_z, v, rho, t0, rw2) for t0 in starts
         )
         reports.append(
             SplitReport(
@@ -193,4 +199,4 @@ def hinf_check(
             )
         )
     step = float(np.median(np.diff(t)))
-    return HinfReport(tuple(reports), step, half_rate_difference(t, eqe), float(prm.rho), lam)
+    return HinfReport(tuple(reports), step, half_rate_difference(t, eqe), rho, lam)

@@ -19,12 +19,14 @@ With every element off the tables are the paper's and the law is the paper's
 (``tests/test_sampled_controller.py``). The one-step prediction (``PREDICTION``) is derived
 in the note but not in this kernel: asking for it is an error, never a silent substitute.
 
-The drive the design is for is named by an actuator profile (``profile``, with ``period``
-and ``delay`` overriding its control period and computation delay): the same profile the
-run must use (``modarm simulate ... --profile hebi --controller fuzzy_sampled --param
-profile=hebi``). Each joint's data: its local inertia bound m_i from its own module data
-(:func:`modarm.sampled.inertia.local_inertia`) and its effort limit under that profile; never
-the robot's M.
+The drive the design is for is the run's actuator profile (``drive``, which the core
+passes: ``modarm simulate paper_a --profile hebi --controller fuzzy_sampled``), or the
+profile named by ``profile`` (to run the design made for one drive on another, e.g. its
+continuous-time ideal run: ``--profile ideal --param profile=hebi``), with ``period`` and
+``delay`` overriding its control period and computation delay. Each joint's data: its
+local inertia bound m_i from its own module data
+(:func:`modarm.sampled.inertia.local_inertia`) and its effort limit under that profile;
+never the robot's M.
 """
 
 from __future__ import annotations
@@ -162,14 +164,34 @@ def _elements(value: object) -> frozenset[Element]:
     return frozenset(value)
 
 
-def _profile(profile: object, period: object, delay: object) -> ActuatorProfile:
-    prof = profile if isinstance(profile, ActuatorProfile) else get_profile(str(profile))
+def _profile(profile: object, drive: object, period: object, delay: object) -> ActuatorProfile:
+    """The drive the design is for: ``profile`` (a name or a profile), else the run's
+    ``drive``, with ``period`` / ``delay`` overriding its timing.
+
+    Raises:
+        SampledDesignError: neither gives a control period (a continuous-time run, e.g.
+            ``ideal``, with no ``profile`` naming the drive to design for).
+    """
+    given = profile if profile is not None else drive
+    if given is None:
+        raise SampledDesignError(
+            "profile", None, "the drive the design is for (--param profile=NAME)"
+        )
+    prof = given if isinstance(given, ActuatorProfile) else get_profile(str(given))
     changes: dict[str, object] = {}
     if period is not None:
         changes["control_period"] = float(period)
     if delay is not None:
         changes["computation_delay"] = bool(delay)
-    return prof.replace(**changes) if changes else prof
+    prof = prof.replace(**changes) if changes else prof
+    if prof.control_period is None:
+        raise SampledDesignError(
+            "profile",
+            prof.name.value,
+            "a drive with a control period (module, hebi, industrial with "
+            "--control-period), or --param profile=NAME naming the drive the design is for",
+        )
+    return prof
 
 
 def effort_limits(model, profile: ActuatorProfile) -> np.ndarray:
@@ -192,8 +214,12 @@ class SampledFuzzyController(DecentralizedLaw):
         reference: joint references.
         plant: the plant (its module data give each joint's local inertia bound and effort
             limit; the design never uses its M(q)).
-        profile: the drive: an actuator profile name (``module``, ``hebi``, ``industrial``)
-            or an :class:`~modarm.actuation.profile.ActuatorProfile` with a control period.
+        drive: the run's actuator profile (the core passes it); the design's drive unless
+            ``profile`` names another.
+        profile: the drive the design is for: an actuator profile name (``module``,
+            ``hebi``, ``industrial``) or an
+            :class:`~modarm.actuation.profile.ActuatorProfile` with a control period (None:
+            ``drive``).
         period: T_s [s] overriding the profile's control period.
         delay: 1 / 0 overriding the profile's one-period computation delay.
         elements: the design's elements (``default``: all but prediction; ``none``: the
@@ -213,7 +239,8 @@ class SampledFuzzyController(DecentralizedLaw):
         self,
         reference,
         plant,
-        profile: object,
+        drive: ActuatorProfile | None = None,
+        profile: object = None,
         period: float | None = None,
         delay: float | None = None,
         elements: object = "default",
@@ -225,7 +252,7 @@ class SampledFuzzyController(DecentralizedLaw):
     ) -> None:
         super().__init__(reference)
         self.params = params if params is not None else ControllerParams()
-        self.profile = _profile(profile, period, delay)
+        self.profile = _profile(profile, drive, period, delay)
         els = _elements(elements)
         if Element.PREDICTION in els:
             raise SampledDesignError(
@@ -280,6 +307,26 @@ class SampledFuzzyController(DecentralizedLaw):
                 g[L.G_PROJECTION] = 1.0
             rows[i] = g
         return rows
+
+    def law_constants(self):
+        """The per-joint constants the guarantees read (:mod:`modarm.hinf.constants`): P_i of
+        eq. (30) at r_i, rho_i; rho_i; eta_f and eta_p scaled, eta_g the paper's; the paper's
+        bases and Q (the design keeps them)."""
+        from modarm.control.joint import JointController
+        from modarm.hinf.constants import LawConstants
+
+        js = self.design.joints
+        prm = self.params
+        return LawConstants(
+            np.array([np.asarray(self.joint_params(i).p, dtype=float) for i in range(self.n)]),
+            np.asarray(prm.q, dtype=float),
+            np.array([j.rho for j in js], dtype=float),
+            np.array([prm.eta_f * j.eta_scale for j in js]),
+            np.full(self.n, float(prm.eta_g)),
+            np.array([prm.eta_p * j.eta_scale for j in js]),
+            JointController(prm),
+            tuple(self.joint_slice(i) for i in range(self.n)),
+        )
 
     def tables(self) -> SampledTables:
         fz = fuzzy_tables(self.params)

@@ -1,144 +1,306 @@
-"""The deployment table: the paper's law and ``fuzzy_sampled`` on real drives.
+"""The deployment table: the paper's law and its sampled-data design on real drives.
 
-For each assembly x profile (``module``, ``hebi``, ``industrial``, each at T_s = 1 ms with
-the one-period computation delay) the paper's parameters (``fuzzy``), the design
-(``fuzzy_sampled``, designed for that same drive), computed torque on a +20 % mass model
-(the robustness study's ``ct_fair_mass+20%``), and the design's own continuous-time ideal
-run (the profile ``ideal``, same numbers): max |e| after settling and the fraction of
-samples at the torque limit, from the robustness study's own runs and metrics
-(:func:`modarm.studies.robustness.run_options`, :func:`~modarm.studies.robustness.run_metrics`),
-so both tables measure alike.
+The runs are the benchmark suite ``benchmarks/deploy-v1.yaml`` (:data:`SUITE_FILE`): every
+shipped assembly and the fixed-base example-robot-data arms under the drives ``module``,
+``hebi`` and ``industrial``, each at T_s = 1 ms with the one-period delay, the paper's
+parameters (``fuzzy``), the design for the drive it runs on (``design``: ``fuzzy_sampled``),
+PD, computed torque exact and on a +20 % mass model (fair gains), and ``design_ideal[DRIVE]``, the
+design for DRIVE run on the ``ideal`` profile (its continuous-time reference).
+``modarm study deploy`` runs the suite with the benchmark engine (resuming from its store)
+and this module turns the store into the table (:func:`deploy_rows`,
+:func:`table_markdown`): per assembly x drive, max |e| after settling and the time the
+command spent beyond its torque limit, and the three bars of the design:
 
-Run: ``python -m modarm.sampled.deploy [--duration 10] [--settle 5] [--assemblies ...]
-[--profiles ...] [--hebi-rotor J_m ...]`` prints the markdown table.
+* it never diverges;
+* max |e| <= :data:`IDEAL_FACTOR` x its own continuous-time max |e|;
+* max |e| <= :data:`TRACKING_BAR` wherever computed torque on the +20 % model is within it.
+
+:func:`rotor_rows` is the HEBI kits' reflected-inertia sensitivity: the suite's own cells
+(same options, composed by :func:`~modarm.sim.composition.compose_run` as every cell is)
+on the kit whose actuators carry N^2 J_m (:func:`modarm.sampled.drives.with_hebi_rotors`).
 """
 
 from __future__ import annotations
 
-import argparse
 import math
-import sys
 from dataclasses import dataclass
 
-from modarm.actuation.profile import ActuatorProfile, get_profile
+DRIVES = ("module", "hebi", "industrial")
+"""The suite's drive profiles (its ``profiles:`` names), in table order."""
 
-PERIOD = 1e-3
-"""The drive's control period of the table [s] (typical drives: 1 kHz)."""
+COLUMNS = ("fuzzy", "design", "pd", "ct", "ct_mass+20%")
+"""The suite's controllers under each drive, in table order."""
 
-PROFILES = ("module", "hebi", "industrial")
-CONTROLLERS = ("fuzzy", "fuzzy_sampled", "ct_fair_mass+20%", "fuzzy_sampled@ideal")
-HEBI_ROTOR = 3e-7
-"""J_m [kg.m^2] of the HEBI kit 'with rotor inertia' row: the geometric middle of the
-ASSUMED range of :data:`modarm.sampled.drives.HEBI_MOTOR_INERTIA` (3e-8 .. 3e-6)."""
+IDEAL = "ideal"
+"""The suite's continuous-time profile: ``design_ideal[DRIVE]`` runs under it."""
+
+SUITE_FILE = "deploy-v1.yaml"
+"""The suite, in the shipped benchmarks folder (:func:`suite_path`)."""
+
+TRACKING_BAR = 0.05
+"""[rad] The paper's claimed tracking: the bar wherever computed torque (+20 %) meets it."""
+
+IDEAL_FACTOR = 3.0
+"""The design's sampled max |e| at most this times its continuous-time one."""
+
+CT_MODEL_ERROR = "ct_mass+20%"
+"""The suite controller that decides where :data:`TRACKING_BAR` applies."""
 
 
-def drive_profile(name: str) -> ActuatorProfile:
-    """Profile ``name`` at :data:`PERIOD` with the one-period delay."""
-    return get_profile(name).replace(control_period=PERIOD, computation_delay=True)
+def suite_path():
+    """The shipped suite file (:data:`SUITE_FILE` in ``benchmarks/``)."""
+    from modarm.util.paths import BENCHMARKS_DIR
+
+    return BENCHMARKS_DIR / SUITE_FILE
 
 
 @dataclass(frozen=True)
-class Row:
-    """One cell: what ran, whether it diverged (and when), its figures."""
+class Entry:
+    """One cell as the table shows it.
+
+    Attributes:
+        status: the store's status (done, failed, missing).
+        max_e: max |e| over the error window and the joints [rad] (None: none).
+        over_limit: max over joints of the time |u| exceeded its effort limit [s].
+        diverged_at: when the run left its bounds [s] (None: it did not).
+        error: a failed cell's error text.
+    """
+
+    status: str
+    max_e: float | None = None
+    over_limit: float | None = None
+    diverged_at: float | None = None
+    error: str | None = None
+
+    @property
+    def diverged(self) -> bool:
+        return self.diverged_at is not None
+
+    @property
+    def tracked(self) -> bool:
+        """Done, not diverged, with a finite error."""
+        return (
+            self.status == "done"
+            and not self.diverged
+            and self.max_e is not None
+            and math.isfinite(self.max_e)
+        )
+
+    def text(self) -> str:
+        """``0.0123 (0.4 s)``: max |e| [rad] (time beyond the torque limit); ``diverged 1.2
+        s``; ``failed``; ``-`` (not run)."""
+        if self.status == "missing":
+            return "-"
+        if self.status != "done":
+            return self.status
+        if self.diverged:
+            return f"diverged {self.diverged_at:.3g} s"
+        e = "-" if self.max_e is None or not math.isfinite(self.max_e) else f"{self.max_e:.3g}"
+        s = "-" if self.over_limit is None else f"{self.over_limit:.2g} s"
+        return f"{e} ({s})"
+
+
+MISSING = Entry("missing")
+
+
+def entry_of(row) -> Entry:
+    """The :class:`Entry` of a store row (:class:`~modarm.benchmark.store.RunRow`)."""
+    m = row.metrics or {}
+    return Entry(
+        row.status.value,
+        m.get("max_abs_e"),
+        m.get("over_limit_time"),
+        m.get("diverged_at") if m.get("diverged") else None,
+        row.error,
+    )
+
+
+def suite_entries(prepared, rows) -> dict[tuple[str, str, str], Entry]:
+    """(assembly, profile, controller) -> :class:`Entry` for every cell of the prepared
+    suite (``MISSING`` where the store has no row)."""
+    by_key = {r.key: r for r in rows}
+    return {
+        (c.assembly, c.profile, c.controller): (
+            entry_of(by_key[c.key]) if c.key in by_key else MISSING
+        )
+        for c in prepared.cells
+    }
+
+
+@dataclass(frozen=True)
+class DeployRow:
+    """One assembly under one drive: every controller and the design's bars.
+
+    Attributes:
+        assembly, drive: the names. cells: controller -> :class:`Entry` (:data:`COLUMNS`).
+        ideal: the design's continuous-time run (``design_ideal[DRIVE]`` under ``ideal``).
+    """
 
     assembly: str
-    profile: str
-    controller: str
-    diverged_at: float | None
-    max_e: float | None
-    saturated: float | None
+    drive: str
+    cells: dict
+    ideal: Entry
+
+    @property
+    def design(self) -> Entry:
+        return self.cells.get("design", MISSING)
+
+    @property
+    def holds(self) -> bool | None:
+        """The design never diverges (None: not run)."""
+        d = self.design
+        return None if d.status == "missing" else d.tracked
+
+    @property
+    def within_ideal(self) -> bool | None:
+        """max |e| <= IDEAL_FACTOR x the continuous-time one (None: either missing)."""
+        d, i = self.design, self.ideal
+        if d.status == "missing" or not i.tracked:
+            return None
+        return d.tracked and d.max_e <= IDEAL_FACTOR * i.max_e
+
+    @property
+    def bar_applies(self) -> bool:
+        """Computed torque on the +20 % model tracks within TRACKING_BAR."""
+        ct = self.cells.get(CT_MODEL_ERROR, MISSING)
+        return ct.tracked and ct.max_e <= TRACKING_BAR
+
+    @property
+    def meets_bar(self) -> bool | None:
+        """Within TRACKING_BAR where it applies (None where it does not)."""
+        if not self.bar_applies:
+            return None
+        return self.design.tracked and self.design.max_e <= TRACKING_BAR
 
 
-def _cases(names, hebi_rotors):
-    from modarm.sampled.drives import with_hebi_rotors
-    from modarm.studies.robustness import _case
-
-    for name in names:
-        case = _case(name)
-        yield name, case
-        for jm in hebi_rotors if name.startswith("hebi") else ():
-            import dataclasses
-
-            robot = with_hebi_rotors(case.robot, jm)
-            yield f"{name} +rotor J_m {jm:g}", dataclasses.replace(case, robot=robot)
-
-
-def run_row(label: str, case, profile_name: str, controller: str, duration: float, settle: float):
-    """One cell of the table (module docstring)."""
-    import dataclasses
-
-    from modarm.sampled.controller import SampledFuzzyController
-    from modarm.sim.composition import compose_run
-    from modarm.studies.robustness import StudyController, run_metrics, run_options
-
-    drive = drive_profile(profile_name)
-    if controller.startswith("fuzzy_sampled"):
-        ctrl = SampledFuzzyController(case.reference, case.robot.plant, drive)
-        profile = get_profile("ideal") if controller == "fuzzy_sampled@ideal" else drive
-        options = run_options(StudyController.FUZZY, profile, duration)
-        options = dataclasses.replace(options, controller="fuzzy_sampled")
-    else:
-        ctrl = None
-        options = run_options(StudyController(controller), drive, duration)
-    res, err = compose_run(case.robot, options, case=case, controller=ctrl).run()
-    div = None
-    if err is not None:
-        div = float(res.t[-1]) if res is not None and res.t.size else 0.0
-    m = run_metrics(case, res, settle)
-    return Row(label, profile_name, controller, div, m.get("max_abs_e"), m.get("saturated"))
+def deploy_rows(entries: dict) -> list[DeployRow]:
+    """One :class:`DeployRow` per assembly x drive present in ``entries``, in suite order."""
+    order = list(dict.fromkeys(a for a, _, _ in entries))
+    out = []
+    for a in order:
+        for d in DRIVES:
+            cells = {c: entries[(a, d, c)] for c in COLUMNS if (a, d, c) in entries}
+            if cells:
+                ideal = entries.get((a, IDEAL, f"design_ideal[{d}]"), MISSING)
+                out.append(DeployRow(a, d, cells, ideal))
+    return out
 
 
-def _fmt(row: Row | None) -> str:
-    if row is None:
-        return "-"
-    if row.diverged_at is not None:
-        return f"diverged {row.diverged_at:.3g} s"
-    e = "-" if row.max_e is None or not math.isfinite(row.max_e) else f"{row.max_e:.3g}"
-    s = "-" if row.saturated is None else f"{100.0 * row.saturated:.0f} %"
-    return f"{e} ({s})"
+def _mark(v: bool | None) -> str:
+    return "" if v is None else ("yes" if v else "**no**")
 
 
-def table(rows: list[Row]) -> str:
-    """Markdown: one line per assembly x profile, one column per controller:
-    max |e| after settling [rad] (fraction of samples at the torque limit)."""
-    cols = [c for c in CONTROLLERS if any(r.controller == c for r in rows)]
-    head = "| assembly | profile (1 kHz, delay) | " + " | ".join(cols) + " |"
-    lines = [head, "|" + " --- |" * (2 + len(cols))]
-    keys = list(dict.fromkeys((r.assembly, r.profile) for r in rows))
-    by = {(r.assembly, r.profile, r.controller): r for r in rows}
-    for a, p in keys:
-        cells = [_fmt(by.get((a, p, c))) for c in cols]
-        lines.append(f"| {a} | {p} | " + " | ".join(cells) + " |")
+def table_markdown(rows: list[DeployRow]) -> str:
+    """The table: one line per assembly x drive; cells ``max |e| [rad] (time beyond the
+    torque limit [s])``; the design's bars (yes / **no** / blank where not applicable)."""
+    head = (
+        "| assembly | drive | "
+        + " | ".join(COLUMNS)
+        + " | design, continuous | holds | <= 3x cont. | <= 0.05 where ct +20 % is |"
+    )
+    lines = [head, "|" + " --- |" * (len(COLUMNS) + 6)]
+    for r in rows:
+        cells = [r.cells.get(c, MISSING).text() for c in COLUMNS]
+        lines.append(
+            f"| {r.assembly} | {r.drive} | "
+            + " | ".join(cells)
+            + f" | {r.ideal.text()} | {_mark(r.holds)} | {_mark(r.within_ideal)} "
+            f"| {_mark(r.meets_bar)} |"
+        )
     return "\n".join(lines)
 
 
-def main(argv: list[str] | None = None) -> int:
-    from modarm.studies.robustness import default_assemblies
+def bars_summary(rows: list[DeployRow]) -> str:
+    """How many rows meet each bar, and which do not."""
 
-    ap = argparse.ArgumentParser(prog="python -m modarm.sampled.deploy", description=__doc__)
-    ap.add_argument("--duration", type=float, default=10.0)
-    ap.add_argument("--settle", type=float, default=5.0)
-    ap.add_argument("--assemblies", nargs="+", default=list(default_assemblies()))
-    ap.add_argument("--profiles", nargs="+", default=list(PROFILES))
-    ap.add_argument("--controllers", nargs="+", default=list(CONTROLLERS))
-    ap.add_argument(
-        "--hebi-rotor",
-        type=float,
-        nargs="*",
-        default=[HEBI_ROTOR],
-        help="J_m [kg.m^2] of extra HEBI-kit rows with rotor inertia (N^2 J_m)",
-    )
-    args = ap.parse_args(argv)
-    rows: list[Row] = []
-    for label, case in _cases(args.assemblies, args.hebi_rotor):
-        for p in args.profiles:
-            for c in args.controllers:
-                row = run_row(label, case, p, c, args.duration, args.settle)
-                print(f"{label} {p} {c}: {_fmt(row)}", file=sys.stderr, flush=True)
-                rows.append(row)
-    print(table(rows))
-    return 0
+    def count(attr):
+        vals = [(r, getattr(r, attr)) for r in rows]
+        known = [(r, v) for r, v in vals if v is not None]
+        bad = [f"{r.assembly}/{r.drive}" for r, v in known if not v]
+        return sum(1 for _, v in known if v), len(known), bad
+
+    out = []
+    for attr, what in (
+        ("holds", "never diverges"),
+        ("within_ideal", f"within {IDEAL_FACTOR:g}x its continuous-time max |e|"),
+        ("meets_bar", f"within {TRACKING_BAR:g} rad where ct +20 % is"),
+    ):
+        ok, n, bad = count(attr)
+        line = f"- {what}: {ok} of {n}"
+        if bad:
+            line += " (not: " + ", ".join(bad) + ")"
+        out.append(line)
+    return "\n".join(out)
 
 
-if __name__ == "__main__":
-    raise SystemExit(main())
+# --- the HEBI kits' reflected rotor inertia ---------------------------------------------------
+
+ROTOR_CONTROLLERS = ("fuzzy", "design")
+"""The controllers of the sensitivity table."""
+
+
+@dataclass(frozen=True)
+class RotorRow:
+    """One HEBI kit at one J_m [kg.m^2] (None: the kit as shipped) under ``hebi``."""
+
+    assembly: str
+    motor_inertia: float | None
+    cells: dict
+
+
+def rotor_rows(prepared, entries: dict, motor_inertias, *, announce=None) -> list[RotorRow]:
+    """The suite's ``hebi`` cells of :data:`ROTOR_CONTROLLERS` on every HEBI kit of the suite,
+    as shipped (from the store) and with N^2 J_m at each of ``motor_inertias``.
+
+    The runs with rotors are the very cells' options on the modified robot, composed by
+    :func:`~modarm.sim.composition.compose_run` and measured by
+    :func:`~modarm.benchmark.metrics.cell_metrics` (as every cell of the suite).
+    """
+    from modarm.benchmark.metrics import cell_metrics
+    from modarm.sampled.drives import HEBI_GEAR_RATIO, with_hebi_rotors
+    from modarm.sim.composition import compose_run
+
+    by_name = prepared.assemblies.by_name()
+    out = []
+    kits = [
+        a
+        for a in by_name
+        if any(getattr(i, "module", None) in HEBI_GEAR_RATIO for i in by_name[a].robot.instances)
+    ]
+    for a in kits:
+        shipped = {c: entries.get((a, "hebi", c), MISSING) for c in ROTOR_CONTROLLERS}
+        out.append(RotorRow(a, None, shipped))
+        for jm in motor_inertias:
+            robot = with_hebi_rotors(by_name[a].robot, float(jm))
+            cells = {}
+            for cell in prepared.cells:
+                if cell.assembly != a or cell.profile != "hebi":
+                    continue
+                if cell.controller not in ROTOR_CONTROLLERS:
+                    continue
+                composed = compose_run(robot, cell.options, source=by_name[a].source.stem)
+                res, err = composed.run()
+                m = cell_metrics(res, err)
+                cells[cell.controller] = Entry(
+                    "done",
+                    m.get("max_abs_e"),
+                    m.get("over_limit_time"),
+                    m.get("diverged_at") if m.get("diverged") else None,
+                )
+                if announce is not None:
+                    announce(f"{a} J_m = {jm:g} {cell.controller}: {cells[cell.controller].text()}")
+            out.append(RotorRow(a, float(jm), cells))
+    return out
+
+
+def rotor_markdown(rows: list[RotorRow]) -> str:
+    """The sensitivity table: one line per kit x J_m."""
+    lines = [
+        "| assembly | J_m [kg.m^2] | " + " | ".join(ROTOR_CONTROLLERS) + " |",
+        "|" + " --- |" * (2 + len(ROTOR_CONTROLLERS)),
+    ]
+    for r in rows:
+        jm = "none (housing only)" if r.motor_inertia is None else f"{r.motor_inertia:g}"
+        cells = [r.cells.get(c, MISSING).text() for c in ROTOR_CONTROLLERS]
+        lines.append(f"| {r.assembly} | {jm} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)

@@ -21,7 +21,7 @@ import math
 from dataclasses import dataclass
 
 from modarm.actuation.profile import ActuatorProfile, get_profile
-from modarm.control import Controller, ControllerParams, GainSet, RobustModification
+from modarm.control import ControllerParams, GainSet, RobustModification
 from modarm.control.spline import Interpolation
 from modarm.control.trajectories import ReferenceKind
 from modarm.errors import ModarmError
@@ -304,7 +304,6 @@ def compose_run(
     announce=None,
     case: Case | None = None,
     plan: StepPlan | None = None,
-    controller: Controller | None = None,
 ) -> ComposedRun:
     """The run of ``robot`` with ``options`` (see the module docstring).
 
@@ -317,9 +316,6 @@ def compose_run(
         plan: the step plan of this very run, made before (the benchmark plans each
             distinct run of a suite once, :func:`modarm.benchmark.engine.plan_cells`);
             None: planned here.
-        controller: a controller built elsewhere for ``case`` (a design of its own, such
-            as :class:`~modarm.sampled.controller.SampledFuzzyController` for one drive),
-            run instead of the one ``options`` choose; ``options.controller`` names it.
 
     Raises:
         TrajectoryError, ControllerConfigError, ActuationConfigError, ResourceLimitError:
@@ -334,8 +330,8 @@ def compose_run(
         raise ModarmError("a run with a case of its own needs a duration")
     choice = options.choice
     params = options.params()
-    ctrl = build_controller(choice, case, params) if controller is None else controller
     profile = options.profile if options.profile is not None else get_profile("ideal")
+    ctrl = build_controller(choice, case, params, drive=profile)
     sampled = options.mode is ControlMode.SAMPLED
     if plan is None:
         plan = plan_actuated(

@@ -184,10 +184,11 @@ def robot_case(
 
 
 def build_controller(
-    choice: ControllerChoice, case: Case, params: ControllerParams | None = None
+    choice: ControllerChoice, case: Case, params: ControllerParams | None = None, drive=None
 ) -> Controller:
-    """The controller ``choice`` for ``case`` (no per-assembly tuning: same params)."""
-    return make_controller(choice, case.reference, case.robot.plant, params)
+    """The controller ``choice`` for ``case`` (no per-assembly tuning: same params);
+    ``drive``: the run's actuator profile (:func:`make_controller`)."""
+    return make_controller(choice, case.reference, case.robot.plant, params, drive=drive)
 
 
 def make_controller(
@@ -195,15 +196,19 @@ def make_controller(
     reference: Trajectory,
     plant,
     params: ControllerParams | None = None,
+    *,
+    drive=None,
 ) -> Controller:
     """The controller ``choice`` tracking ``reference`` on ``plant`` (computed torque uses
     its model); ``params`` default to the paper's, the baselines' gains are
-    :func:`~modarm.control.baseline_gains` of ``choice.gains`` (the paper's when None)."""
+    :func:`~modarm.control.baseline_gains` of ``choice.gains`` (the paper's when None); a
+    named controller whose constructor takes ``drive`` gets the run's actuator profile
+    (:func:`modarm.control.registry.build`)."""
     prm = params if params is not None else ControllerParams()
     own = dict(choice.params)
     if not isinstance(choice.kind, ControllerKind):
         source = registry.resolve(choice.kind)
-        return registry.build(source.cls, reference, plant, own)
+        return registry.build(source.cls, reference, plant, own, drive=drive)
     if choice.kind is ControllerKind.FUZZY:
         if own:
             raise ControllerConfigError(

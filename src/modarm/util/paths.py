@@ -1,8 +1,9 @@
-"""Where modarm finds its data: the module library, the shipped assemblies and inventories.
+"""Where modarm finds its data: the module library, the shipped assemblies, inventories and
+benchmark suites.
 
 An installed wheel carries them as package data in ``modarm/data/`` (found with
 :mod:`importlib.resources`); a source checkout (``pip install -e .``) keeps them at
-the repository root, ``modules/``, ``assemblies/`` and ``inventories/``. The
+the repository root, ``modules/``, ``assemblies/``, ``inventories/`` and ``benchmarks/``. The
 ``MODARM_ASSEMBLIES`` and ``MODARM_INVENTORIES`` environment variables override the
 last two; ``MODARM_MODULES`` is a path list of the user's module folders searched
 *beside* the shipped library (:mod:`modarm.modules.search_path`).
@@ -30,6 +31,8 @@ MODULES_DIR = data_dir("modules")
 """The shipped module library (the ``shipped`` entry of a search path)."""
 ASSEMBLIES_DIR = Path(os.environ.get("MODARM_ASSEMBLIES") or data_dir("assemblies"))
 INVENTORIES_DIR = Path(os.environ.get("MODARM_INVENTORIES") or data_dir("inventories"))
+BENCHMARKS_DIR = data_dir("benchmarks")
+"""The shipped benchmark suites (``modarm benchmark``, ``modarm study deploy``)."""
 
 
 def example_robot_data_dir() -> Path:

@@ -1,0 +1,126 @@
+"""The deployment study (modarm.sampled.deploy, ``modarm study deploy``): its suite, the drive
+a design is made for, and the table's bars.
+
+* a plugin whose constructor takes ``drive`` gets the run's actuator profile from the
+  composition (``modarm simulate --profile hebi --controller fuzzy_sampled``): the same
+  design as naming the profile; a continuous-time run without one is refused by name;
+* a suite controller's ``profiles:`` patterns restrict the cells it runs in (and one that
+  matches no profile is an error naming the entry);
+* the shipped suite: every assembly x (3 drives x 5 controllers + 3 continuous-time runs);
+* the bars of a row, on hand-made entries (each decided by its own definition).
+"""
+
+from __future__ import annotations
+
+import textwrap
+
+import numpy as np
+import pytest
+
+from modarm.actuation.profile import get_profile
+from modarm.errors import SuiteError
+from modarm.sampled import deploy
+from modarm.sampled.local_loop import SampledDesignError
+from modarm.sim.composition import RunOptions, compose_run
+from modarm.sim.experiments import paper_case
+
+
+@pytest.fixture(scope="module")
+def paper_a():
+    return paper_case("paper_a").robot
+
+
+def _composed(robot, profile, params=()):
+    opts = RunOptions(
+        controller="fuzzy_sampled", controller_params=params, profile=profile, duration=1.0
+    )
+    return compose_run(robot, opts, source="paper_a").controller
+
+
+def test_the_design_is_for_the_drive_it_runs_on(paper_a):
+    hebi = get_profile("hebi")
+    run = _composed(paper_a, hebi)
+    named = _composed(paper_a, get_profile("ideal"), (("profile", "hebi"),))
+    assert run.profile == hebi == named.profile
+    assert np.array_equal(run.gains(), named.gains())
+    module = get_profile("module", control_period=1e-3, computation_delay=True)
+    other = _composed(paper_a, module)
+    assert other.profile == module
+    assert not np.array_equal(other.gains(), run.gains())  # its own limits and timing
+    with pytest.raises(SampledDesignError, match="control period"):
+        _composed(paper_a, get_profile("ideal"))
+
+
+def _suite(tmp_path, controllers: str):
+    text = textwrap.dedent(
+        """\
+        suite: t
+        duration: 1
+        assemblies: [paper_a]
+        profiles: [ideal, hebi]
+        controllers:
+        """
+    )
+    path = tmp_path / "s.yaml"
+    path.write_text(text + textwrap.indent(textwrap.dedent(controllers), "  "))
+    return path
+
+
+def test_a_controller_runs_only_under_its_profiles(tmp_path):
+    from modarm.benchmark.prepare import prepare_suite
+    from modarm.benchmark.suite import load_suite
+
+    path = _suite(
+        tmp_path,
+        """\
+        - fuzzy
+        - {name: design, controller: fuzzy_sampled, profiles: [heb*]}
+        - {name: cont, controller: fuzzy_sampled, params: {profile: hebi}, profiles: [ideal]}
+        """,
+    )
+    cells = prepare_suite(load_suite(path)).cells
+    got = sorted((c.profile, c.controller) for c in cells)
+    assert got == [("hebi", "design"), ("hebi", "fuzzy"), ("ideal", "cont"), ("ideal", "fuzzy")]
+    bad = _suite(tmp_path, "- {name: d, controller: fuzzy_sampled, profiles: [industrial]}\n")
+    with pytest.raises(SuiteError, match=r"controllers\[0\].profiles.*runs under no profile"):
+        prepare_suite(load_suite(bad))
+
+
+def test_the_shipped_suite_is_every_assembly_under_three_drives():
+    from modarm.benchmark.suite import load_suite
+
+    suite = load_suite(deploy.suite_path())
+    names = [p.name for p in suite.profiles]
+    assert set(deploy.DRIVES) < set(names) and deploy.IDEAL in names
+    drives = {p.name: p for p in suite.profiles}
+    for d in deploy.DRIVES:
+        over = dict(drives[d].overrides)
+        prof = get_profile(drives[d].profile, **over)
+        assert prof.control_period == 1e-3 and prof.computation_delay, d
+    ctrl = {c.name: c for c in suite.controllers}
+    assert set(deploy.COLUMNS) <= set(ctrl)
+    for d in deploy.DRIVES:
+        assert ctrl[f"design_ideal[{d}]"].profiles == (deploy.IDEAL,)
+    assert suite.assemblies[0].text == "*" and suite.assemblies[1].text == "example:*"
+
+
+def _entry(e, over=0.0, div=None):
+    return deploy.Entry("done", e, over, div)
+
+
+def test_the_bars_of_a_row():
+    def row(design, ideal, ct):
+        cells = {"design": design, deploy.CT_MODEL_ERROR: ct}
+        return deploy.DeployRow("a", "hebi", cells, ideal)
+
+    good = row(_entry(0.04), _entry(0.02), _entry(0.03))
+    assert (good.holds, good.within_ideal, good.meets_bar) == (True, True, True)
+    slack = row(_entry(0.07), _entry(0.02), _entry(0.06))  # ct misses 0.05: no bar
+    assert (slack.holds, slack.within_ideal, slack.meets_bar) == (True, False, None)
+    div = row(_entry(None, div=1.5), _entry(0.02), _entry(0.01))
+    assert (div.holds, div.within_ideal, div.meets_bar) == (False, False, False)
+    lost = row(deploy.MISSING, deploy.MISSING, deploy.MISSING)
+    assert (lost.holds, lost.within_ideal, lost.meets_bar) == (None, None, None)
+    text = deploy.table_markdown([good, div])
+    assert "diverged 1.5 s" in text and "**no**" in text
+    assert "never diverges: 1 of 2 (not: a/hebi)" in deploy.bars_summary([good, div])
