@@ -124,3 +124,44 @@ def test_the_bars_of_a_row():
     text = deploy.table_markdown([good, div])
     assert "diverged 1.5 s" in text and "**no**" in text
     assert "never diverges: 1 of 2 (not: a/hebi)" in deploy.bars_summary([good, div])
+
+
+# --- the guarantees with per-joint constants ----------------------------------------------
+
+
+def test_per_joint_constants_reduce_to_the_papers():
+    from modarm.control import DecentralizedController
+    from modarm.hinf.constants import law_constants
+    from modarm.sampled.controller import SampledFuzzyController
+
+    case = paper_case("paper_a")
+    paper = law_constants(DecentralizedController(case.reference))
+    off = law_constants(
+        SampledFuzzyController(case.reference, case.robot.plant, "hebi", elements="none")
+    )
+    for name in ("p", "q", "rho", "eta_f", "eta_g", "eta_p"):
+        assert np.array_equal(getattr(paper, name), getattr(off, name)), name
+    assert paper.slices == off.slices and paper.uniform_rho == 0.05
+    design = SampledFuzzyController(case.reference, case.robot.plant, "hebi")
+    c = law_constants(design)
+    for i, j in enumerate(design.design.joints):
+        assert c.rho[i] == j.rho and c.eta_f[i] == 5.0 * j.eta_scale
+        np.testing.assert_array_equal(c.p[i], design.joint_params(i).p)
+
+
+def test_window_terms_with_per_joint_levels_equal_the_scalar_form():
+    from modarm.hinf.inequality import window_terms
+
+    rng = np.random.default_rng(3)
+    t = np.linspace(0.0, 1.0, 101)
+    eqe, w2 = rng.uniform(0, 1, t.size), rng.uniform(0, 2, t.size)
+    res = (rng.uniform(size=t.size) > 0.5).astype(float)
+    t_z = t[::10]
+    v = {"e": rng.uniform(size=t_z.size), "theta_f": rng.uniform(size=t_z.size)}
+    rho = 0.07
+    a = window_terms(t, eqe, w2, res, t_z, v, rho, 0.2)
+    b = window_terms(t, eqe, w2, res, t_z, v, rho, 0.2, rho**2 * w2)
+    assert a.int_rho2_w2 is None and b.int_rho2_w2 is not None
+    np.testing.assert_allclose(b.rho2_int_w2, a.rho2_int_w2, rtol=1e-14)
+    np.testing.assert_allclose(b.min_margin, a.min_margin, rtol=1e-12, atol=1e-15)
+    assert (a.holds, a.inside_residual_set) == (b.holds, b.inside_residual_set)

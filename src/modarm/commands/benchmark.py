@@ -56,14 +56,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from modarm.benchmark.engine import connect, run_suite
     from modarm.benchmark.prepare import prepare_suite
-    from modarm.benchmark.report import write_report
-    from modarm.benchmark.store import ResultStore
     from modarm.benchmark.suite import load_suite
 
-    suite = load_suite(args.suite)
-    prepared = prepare_suite(suite)
+    return run_prepared(prepare_suite(load_suite(args.suite)), args)
+
+
+def run_prepared(prepared, args: argparse.Namespace) -> int:
+    """The command on a prepared suite (``args``: this command's options but ``suite``);
+    ``modarm study deploy`` runs its suite through it."""
+    from modarm.benchmark.engine import connect, run_suite
+    from modarm.benchmark.report import write_report
+    from modarm.benchmark.store import ResultStore
+
+    suite = prepared.suite
     db = Path(args.db) if args.db else Path("results") / f"{suite.name}.sqlite"
     out = Path(args.out) if args.out else Path("results") / suite.name
     n = len({c.key for c in prepared.cells})

@@ -54,6 +54,20 @@ def suite_path():
     return BENCHMARKS_DIR / SUITE_FILE
 
 
+def load_deploy_suite(path=None, assemblies: tuple[str, ...] | None = None):
+    """The suite (default: the shipped one), with only ``assemblies`` (shipped names or
+    ``example:NAME``) when given: the same controllers, drives and options."""
+    import dataclasses
+
+    from modarm.benchmark.suite import AssemblyEntry, load_suite
+
+    suite = load_suite(path if path is not None else suite_path())
+    if assemblies is not None:
+        entries = tuple(AssemblyEntry(a, f"assemblies[{i}]") for i, a in enumerate(assemblies))
+        suite = dataclasses.replace(suite, assemblies=entries)
+    return suite
+
+
 @dataclass(frozen=True)
 class Entry:
     """One cell as the table shows it.
@@ -101,6 +115,27 @@ class Entry:
 
 
 MISSING = Entry("missing")
+
+
+def entry_of_metrics(m: dict) -> Entry:
+    """The :class:`Entry` of a run's metrics (:func:`~modarm.benchmark.metrics.cell_metrics`)."""
+    return Entry(
+        "done",
+        m.get("max_abs_e"),
+        m.get("over_limit_time"),
+        m.get("diverged_at") if m.get("diverged") else None,
+    )
+
+
+def run_options(robot, options, source: str | None = None) -> Entry:
+    """A cell's run on ``robot``: its options composed by
+    :func:`~modarm.sim.composition.compose_run` and measured by
+    :func:`~modarm.benchmark.metrics.cell_metrics`, as the benchmark's workers do."""
+    from modarm.benchmark.metrics import cell_metrics
+    from modarm.sim.composition import compose_run
+
+    res, err = compose_run(robot, options, source=source).run()
+    return entry_of_metrics(cell_metrics(res, err))
 
 
 def entry_of(row) -> Entry:
@@ -256,9 +291,7 @@ def rotor_rows(prepared, entries: dict, motor_inertias, *, announce=None) -> lis
     :func:`~modarm.sim.composition.compose_run` and measured by
     :func:`~modarm.benchmark.metrics.cell_metrics` (as every cell of the suite).
     """
-    from modarm.benchmark.metrics import cell_metrics
     from modarm.sampled.drives import HEBI_GEAR_RATIO, with_hebi_rotors
-    from modarm.sim.composition import compose_run
 
     by_name = prepared.assemblies.by_name()
     out = []
@@ -278,15 +311,7 @@ def rotor_rows(prepared, entries: dict, motor_inertias, *, announce=None) -> lis
                     continue
                 if cell.controller not in ROTOR_CONTROLLERS:
                     continue
-                composed = compose_run(robot, cell.options, source=by_name[a].source.stem)
-                res, err = composed.run()
-                m = cell_metrics(res, err)
-                cells[cell.controller] = Entry(
-                    "done",
-                    m.get("max_abs_e"),
-                    m.get("over_limit_time"),
-                    m.get("diverged_at") if m.get("diverged") else None,
-                )
+                cells[cell.controller] = run_options(robot, cell.options, by_name[a].source.stem)
                 if announce is not None:
                     announce(f"{a} J_m = {jm:g} {cell.controller}: {cells[cell.controller].text()}")
             out.append(RotorRow(a, float(jm), cells))

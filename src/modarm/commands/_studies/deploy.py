@@ -22,6 +22,7 @@ EXAMPLES = (
     "modarm study deploy",
     "modarm study deploy --report",
     "modarm study deploy --suite my-deploy.yaml --hebi-rotor 3e-7",
+    "modarm study deploy --assemblies paper_a paper_b --hebi-rotor --guarantees paper_a",
 )
 
 
@@ -38,6 +39,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--scheduler",
         help="address of an existing Dask scheduler (default: a LocalCluster on this machine)",
+    )
+    parser.add_argument(
+        "--assemblies",
+        nargs="+",
+        metavar="NAME",
+        help="only these assemblies (shipped names, example:NAME; same cells, same store)",
+    )
+    parser.add_argument(
+        "--guarantees",
+        nargs="*",
+        metavar="NAME",
+        help="also re-evaluate eq. (44) and (43) on the fuzzy and design runs of these "
+        "assemblies (each run again, recorded at every step; default with no name: paper_a)",
     )
     parser.add_argument("--workers", type=int, default=2, help="local worker processes")
     parser.add_argument(
@@ -70,18 +84,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from modarm.benchmark.prepare import prepare_suite
     from modarm.benchmark.store import ResultStore
-    from modarm.benchmark.suite import load_suite
     from modarm.commands import benchmark
     from modarm.errors import SuiteError
     from modarm.sampled import deploy
     from modarm.util.atomic import write_atomic
 
     suite_file = Path(args.suite) if args.suite else deploy.suite_path()
-    suite = load_suite(suite_file)
+    names = tuple(args.assemblies) if args.assemblies else None
+    suite = deploy.load_deploy_suite(suite_file, names)
     db = Path(args.db) if args.db else Path("results") / f"{suite.name}.sqlite"
     out = Path(args.out) if args.out else Path("results") / suite.name
+    prepared = prepare_suite(suite)
     bench_args = argparse.Namespace(
-        suite=str(suite_file),
         db=str(db),
         out=str(out),
         scheduler=args.scheduler,
@@ -91,10 +105,9 @@ def run(args: argparse.Namespace) -> int:
         check=False,
         report=args.report,
     )
-    code = benchmark.run(bench_args)
+    code = benchmark.run_prepared(prepared, bench_args)
     if code:
         return code
-    prepared = prepare_suite(suite)
     if not db.is_file():
         raise SuiteError("no results store; run the suite first", source=str(db))
     with ResultStore(db) as store:
@@ -112,11 +125,11 @@ def run(args: argparse.Namespace) -> int:
         deploy.bars_summary(table),
         "",
     ]
+
+    def say(line: str) -> None:
+        print(line, file=sys.stderr, flush=True)
+
     if args.hebi_rotor:
-
-        def say(line: str) -> None:
-            print(line, file=sys.stderr, flush=True)
-
         rot = deploy.rotor_rows(prepared, entries, args.hebi_rotor, announce=say)
         if rot:
             text += [
@@ -126,6 +139,19 @@ def run(args: argparse.Namespace) -> int:
                 deploy.rotor_markdown(rot),
                 "",
             ]
+    if args.guarantees is not None:
+        from modarm.sampled import guarantees as G
+
+        which = tuple(args.guarantees) or ("paper_a",)
+        gsuite = deploy.load_deploy_suite(suite_file, which)
+        grows = G.guarantee_rows(prepare_suite(gsuite), deploy.DRIVES, announce=say)
+        text += [
+            f"The paper's guarantees on these runs (eq. 44 on [{G.WINDOW_START:g} s, T], "
+            "AVERAGE split; eq. 43: the fraction of the window inside its residual set):",
+            "",
+            G.guarantee_markdown(grows),
+            "",
+        ]
     body = "\n".join(text)
     out.mkdir(parents=True, exist_ok=True)
     path = out / "deploy.md"
