@@ -28,8 +28,9 @@ LAYERS: tuple[frozenset[str], ...] = tuple(
         "sim",  # the closed loop (compiled driver, batch, step plan, composition of a run)
         "hinf sweep",  # on runs: the H-infinity check of one run; the sweep over assemblies
         "studies",  # reproduction, attenuation, robustness: many runs, one report
-        "sampled",  # the sampled-data design of the law (checked by the robustness study)
         "benchmark",  # suites of runs on Dask (the sweep's run status and store schema)
+        "sampled",  # the sampled-data design of the law (a plugin controller, loaded by name);
+        # its deployment table and guarantees read the runs of a benchmark suite
         "studio",  # the browser front-end
         "commands",  # the CLI sub-commands
         "cli",  # the entry point

@@ -21,11 +21,11 @@ import numpy as np
 import pytest
 
 from modarm.actuation.profile import get_profile
-from modarm.studies.robustness import FAIL_ERROR
 from modarm.sampled import deploy
 from modarm.sampled.controller import SampledFuzzyController
 from modarm.sim import Backend, SimulationConfig, simulate
 from modarm.sim.experiments import paper_case
+from modarm.studies.robustness import FAIL_ERROR
 
 pytestmark = pytest.mark.slow
 

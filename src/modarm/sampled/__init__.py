@@ -9,5 +9,7 @@ per-joint design (docs/sampled_design.md).
 * :mod:`modarm.sampled.drives`: drive data with sources (reflected rotor inertia, timing);
 * :mod:`modarm.sampled.controller`: ``fuzzy_sampled``, the paper's law with the design, a
   plugin controller (entry point of group ``modarm.controllers``);
-* :mod:`modarm.sampled.deploy`: the deployment table (``python -m modarm.sampled.deploy``).
+* :mod:`modarm.sampled.deploy`: the deployment table from the store of the suite
+  ``benchmarks/deploy-v1.yaml`` (``modarm study deploy``);
+* :mod:`modarm.sampled.guarantees`: eq. (44) term by term and eq. (43) on the suite's runs.
 """
