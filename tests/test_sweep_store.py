@@ -259,6 +259,25 @@ def _cell_row(key, status=RunStatus.DONE, profile="module"):
     )
 
 
+def test_a_result_and_a_stored_row_check_their_outcome_alike():
+    """A DONE run without metrics and a FAILED run without an error text are refused, with
+    the same words, whether a sweep result or a benchmark row."""
+    from dataclasses import replace
+
+    from modarm.benchmark.store import StoredRun
+
+    done, failed = _cell_row("k" * 64), _cell_row("k" * 64, RunStatus.FAILED)
+    for make in (
+        lambda st, m, e: RunResult("k" * 64, st, m, e, 1.0, utc_now(), utc_now()),
+        lambda st, m, e: replace(done, status=st, metrics=m, error=e),
+    ):
+        with pytest.raises(SweepConfigError, match="run kkkkkkkkkkkk: a DONE result needs metrics"):
+            make(RunStatus.DONE, None, None)
+        with pytest.raises(SweepConfigError, match="a FAILED result needs an error text"):
+            make(RunStatus.FAILED, None, "")
+    assert isinstance(failed, StoredRun) and failed.error
+
+
 def test_one_schema_a_sweep_database_and_a_benchmark_database_open_in_either_store(tmp_path):
     """The benchmark's table is the sweep's (same columns first, same upsert) plus its own
     columns, added when a sweep's database is opened; each store opens the other's."""

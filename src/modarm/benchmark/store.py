@@ -21,9 +21,8 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 
-from modarm.errors import SweepConfigError
 from modarm.sweep import store as sweep_store
-from modarm.sweep.runs import RunStatus, utc_now
+from modarm.sweep.runs import RunStatus, check_outcome, utc_now
 from modarm.sweep.store import read_runs as read_runs  # the one reader, re-exported
 from modarm.sweep.store import runs_frame as runs_frame
 
@@ -79,10 +78,7 @@ class StoredRun:
     assembly_sha256: str | None = None
 
     def __post_init__(self) -> None:
-        if self.status is RunStatus.DONE and self.metrics is None:
-            raise SweepConfigError(f"run {self.key[:12]}: a done run needs metrics")
-        if self.status is RunStatus.FAILED and not self.error:
-            raise SweepConfigError(f"run {self.key[:12]}: a failed run needs an error text")
+        check_outcome(self.key, self.status, self.metrics, self.error)
 
     def values(self) -> tuple:
         """The row's values in :data:`COLUMNS` order."""

@@ -241,6 +241,18 @@ def utc_now() -> str:
     return datetime.now(timezone.utc).isoformat(timespec="microseconds")
 
 
+def check_outcome(key: str, status: RunStatus, metrics: object, error: str | None) -> None:
+    """A DONE run has metrics, a FAILED one an error text (a result or a stored row).
+
+    Raises:
+        SweepConfigError: they do not agree, naming the run by its key.
+    """
+    if status is RunStatus.DONE and metrics is None:
+        raise SweepConfigError(f"run {key[:12]}: a DONE result needs metrics")
+    if status is RunStatus.FAILED and not error:
+        raise SweepConfigError(f"run {key[:12]}: a FAILED result needs an error text")
+
+
 @dataclass(frozen=True)
 class RunResult:
     """The outcome of one run, as the store records it.
@@ -265,7 +277,4 @@ class RunResult:
     worker: str | None = None
 
     def __post_init__(self) -> None:
-        if self.status is RunStatus.DONE and self.metrics is None:
-            raise SweepConfigError(f"run {self.key[:12]}: a DONE result needs metrics")
-        if self.status is RunStatus.FAILED and not self.error:
-            raise SweepConfigError(f"run {self.key[:12]}: a FAILED result needs an error text")
+        check_outcome(self.key, self.status, self.metrics, self.error)
