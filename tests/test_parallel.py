@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import operator
 
-from modarm.util.parallel import map_tasks
+from modarm.util.parallel import call_task, map_tasks
 
 
 def test_results_keep_task_order_when_the_costliest_go_first():
@@ -15,3 +15,10 @@ def test_results_keep_task_order_when_the_costliest_go_first():
     assert map_tasks(operator.pow, tasks, 2, on_done=seen.append, cost=cost) == expected
     assert sorted(seen) == sorted(expected)
     assert map_tasks(operator.pow, tasks, 1, cost=cost) == expected
+
+
+def test_tasks_of_several_functions_in_one_pool():
+    """call_task runs each (fn, args) task: two functions, in worker processes and in order."""
+    tasks = [(operator.add, (1, 2)), (operator.mul, (3, 4)), (operator.pow, (2, 10))]
+    for jobs in (2, 1):
+        assert map_tasks(call_task, tasks, jobs) == [3, 12, 1024]

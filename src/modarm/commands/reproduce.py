@@ -52,15 +52,25 @@ from modarm.studies.reproduction import (
     table_markdown,
 )
 from modarm.util.atomic import write_atomic
-from modarm.util.parallel import map_tasks
+from modarm.util.parallel import call_task, map_tasks
 
 NAME = "reproduce"
 HELP = "reproduce the paper's section IV (both configurations, fuzzy + baselines)"
-CONFIGS = PAPER_CONFIGS
 EXAMPLES = (
     "modarm reproduce --out results/paper",
     "modarm reproduce --out quick --configs paper_b --duration 5 --no-band",
 )
+
+
+def add_configs_option(parser: argparse.ArgumentParser) -> None:
+    """``--configs``: the paper configurations to run (all of them by default)."""
+    parser.add_argument(
+        "--configs",
+        nargs="+",
+        choices=PAPER_CONFIGS,
+        default=list(PAPER_CONFIGS),
+        help="the paper configurations to run",
+    )
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -84,13 +94,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="loop of the fuzzy runs: fast (compiled) or reference (plain Python, ~100x "
         "slower); the baselines run the compiled loop",
     )
-    parser.add_argument(
-        "--configs",
-        nargs="+",
-        choices=CONFIGS,
-        default=list(CONFIGS),
-        help="the paper configurations to run",
-    )
+    add_configs_option(parser)
     parser.add_argument("--fuzzy-only", action="store_true", help="skip the baselines")
     parser.add_argument(
         "--no-band",
@@ -188,7 +192,7 @@ def run(args: argparse.Namespace) -> int:
     # baseline (at 1e-4 s, one figure) about 1
     cost = [12.0 if t[1] == 0 else 1.0 for t in main_tasks] + [float(t[1]) for t in band]
     results = map_tasks(
-        _call, tasks, args.jobs, on_done=lambda r: print(r[-1], flush=True), cost=cost
+        call_task, tasks, args.jobs, on_done=lambda r: print(r[-1], flush=True), cost=cost
     )
     main = results[: len(main_tasks)]
     rows = [r[0] for r in main if r[0] is not None]
@@ -209,7 +213,3 @@ def run(args: argparse.Namespace) -> int:
     print(md)
     print(f"wrote {out}/")
     return 1 if failures else 0
-
-
-def _call(fn, task):
-    return fn(*task)

@@ -41,3 +41,9 @@ def map_tasks(
             if on_done is not None:
                 on_done(results[k])
     return results
+
+
+def call_task(fn: Callable, args: tuple) -> object:
+    """``fn(*args)``: the function of :func:`map_tasks` when each task names its own
+    function, ``(fn, args)`` (tasks of several kinds in one pool)."""
+    return fn(*args)

@@ -12,15 +12,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from modarm.commands.reproduce import add_configs_option
 from modarm.errors import ControllerConfigError, SimulationError
 from modarm.sim import DEFAULT_STEP, Backend
-from modarm.sim.experiments import PAPER_CONFIGS
 from modarm.studies.attenuation import ATTENUATION_LEVELS, run_point, table_markdown, write_study
-from modarm.util.parallel import map_tasks
+from modarm.util.parallel import call_task, map_tasks
 
 NAME = "attenuation"
 HELP = "rho as attenuation level: measured L2 gain from w to e for rho in 0.02 .. 0.2"
-CONFIGS = PAPER_CONFIGS
 EXAMPLES = (
     "modarm study attenuation --out attenuation",
     "modarm study attenuation --out att --configs paper_a --rho 0.05 0.1 --duration 10",
@@ -38,13 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="RHO",
         help="attenuation levels rho of eq. (30) (each run has r = 2 rho^2)",
     )
-    parser.add_argument(
-        "--configs",
-        nargs="+",
-        choices=CONFIGS,
-        default=list(CONFIGS),
-        help="the paper configurations to run",
-    )
+    add_configs_option(parser)
     parser.add_argument(
         "--step",
         type=float,
@@ -66,10 +59,6 @@ def _point(config, rho, duration, backend, step):
     return p, f"{config} rho = {rho:g}: {p.status} (h = {p.step:.3g} s)"
 
 
-def _call(fn, task):
-    return fn(*task)
-
-
 def run(args: argparse.Namespace) -> int:
     bad = [r for r in args.rho if not r > 0.0]
     if bad:
@@ -84,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         for c in args.configs
         for r in sorted(args.rho)
     ]
-    results = map_tasks(_call, tasks, args.jobs, on_done=lambda r: print(r[1], flush=True))
+    results = map_tasks(call_task, tasks, args.jobs, on_done=lambda r: print(r[1], flush=True))
     points = [p for p, _ in results]
     write_study(points, Path(args.out))
     print(table_markdown(points))
