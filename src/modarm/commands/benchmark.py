@@ -27,10 +27,9 @@ EXAMPLES = (
 )
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("suite", help="suite file (.yaml); see modarm.benchmark.suite")
-    parser.add_argument("--db", help="SQLite results store (default results/<suite>.sqlite)")
-    parser.add_argument("--out", help="report folder (default results/<suite>)")
+def add_engine_options(parser: argparse.ArgumentParser) -> None:
+    """The engine's options of :func:`run_prepared`: --scheduler, --workers,
+    --connect-timeout, --retry-failed (``modarm study deploy`` runs through it too)."""
     parser.add_argument(
         "--scheduler",
         help="address of an existing Dask scheduler (default: a LocalCluster on this machine)",
@@ -45,6 +44,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--retry-failed", action="store_true", help="re-run cells recorded as failed"
     )
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("suite", help="suite file (.yaml); see modarm.benchmark.suite")
+    parser.add_argument("--db", help="SQLite results store (default results/<suite>.sqlite)")
+    parser.add_argument("--out", help="report folder (default results/<suite>)")
+    add_engine_options(parser)
     parser.add_argument(
         "--check",
         action="store_true",

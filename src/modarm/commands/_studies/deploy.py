@@ -27,6 +27,7 @@ EXAMPLES = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from modarm.commands import benchmark
     from modarm.sampled.drives import HEBI_MOTOR_INERTIA
 
     parser.add_argument(
@@ -35,10 +36,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--db", help="SQLite results store (default results/<suite>.sqlite)")
     parser.add_argument(
         "--out", help="report folder (default results/<suite>); deploy.md is written there"
-    )
-    parser.add_argument(
-        "--scheduler",
-        help="address of an existing Dask scheduler (default: a LocalCluster on this machine)",
     )
     parser.add_argument(
         "--assemblies",
@@ -53,16 +50,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="also re-evaluate eq. (44) and (43) on the fuzzy and design runs of these "
         "assemblies (each run again, recorded at every step; default with no name: paper_a)",
     )
-    parser.add_argument("--workers", type=int, default=2, help="local worker processes")
-    parser.add_argument(
-        "--connect-timeout",
-        type=float,
-        default=5.0,
-        help="seconds to wait for --scheduler before giving up (default 5)",
-    )
-    parser.add_argument(
-        "--retry-failed", action="store_true", help="re-run cells recorded as failed"
-    )
+    benchmark.add_engine_options(parser)
     parser.add_argument(
         "--report",
         action="store_true",
