@@ -248,8 +248,8 @@ def base_options(suite: Suite) -> dict:
     from modarm.sim.config import Backend, Integrator
 
     opt = suite.options
-    integrator = _option_enum(suite, "integrator", Integrator, opt.integrator)
-    backend = _option_enum(suite, "backend", Backend, opt.backend)
+    integrator = suite.member(Integrator, opt.integrator, "options.integrator", "integrator")
+    backend = suite.member(Backend, opt.backend, "options.backend", "backend")
     return {
         "duration": suite.duration,
         "step": opt.step,
@@ -261,22 +261,6 @@ def base_options(suite: Suite) -> dict:
         "settle": suite.settle,
         "max_error": opt.max_error,
     }
-
-
-def _option_enum(suite: Suite, field: str, kind: type[enum.Enum], value: str) -> enum.Enum:
-    """``value`` of ``options.<field>`` as a member of ``kind``.
-
-    Raises:
-        SuiteError: at ``options.<field>``, it is none, listing the allowed values.
-    """
-    try:
-        return kind(value)
-    except ValueError:
-        raise suite.error(
-            f"options.{field}",
-            f"unknown {field} '{value}'",
-            allowed=", ".join(m.value for m in kind),
-        ) from None
 
 
 def make_cell(

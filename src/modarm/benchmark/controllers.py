@@ -200,14 +200,11 @@ def expand_controller(suite: Suite, entry: ControllerEntry) -> list[SuiteControl
                 f"'{entry.controller}'",
             )
     else:
-        try:
-            fields["gains"] = GainSet(entry.gains) if entry.gains else DEFAULT_GAINS
-        except ValueError:
-            raise suite.error(
-                f"{entry.key}.gains",
-                f"unknown gain set '{entry.gains}'",
-                allowed=", ".join(g.value for g in GainSet),
-            ) from None
+        fields["gains"] = (
+            suite.member(GainSet, entry.gains, f"{entry.key}.gains", "gain set")
+            if entry.gains
+            else DEFAULT_GAINS
+        )
     fixed = dict(entry.params)
     names = [k for k, _ in entry.grid]
     out = []

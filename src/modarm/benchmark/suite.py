@@ -42,13 +42,17 @@ its line; a check of a whole suite collects every problem it finds.
 
 from __future__ import annotations
 
+import enum
 import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TypeVar
 
 from modarm.benchmark.yaml_doc import Document, load_document
 from modarm.errors import SuiteError
+
+_Member = TypeVar("_Member", bound=enum.Enum)
 
 DEFAULT_DURATION = 10.0
 """[s] of every run of a suite without ``duration``."""
@@ -254,6 +258,19 @@ class Suite:
         if self.document is not None:
             return self.document.error(key, message, allowed=allowed)
         return SuiteError(message, source=self.source, key=key, allowed=allowed)
+
+    def member(self, kind: type[_Member], value: str, key: str, what: str) -> _Member:
+        """``value`` at ``key`` as a member of the enum ``kind``.
+
+        Raises:
+            SuiteError: at ``key``, "unknown <what> '<value>'", listing the allowed values.
+        """
+        try:
+            return kind(value)
+        except ValueError:
+            raise self.error(
+                key, f"unknown {what} '{value}'", allowed=", ".join(m.value for m in kind)
+            ) from None
 
 
 # --- reading ----------------------------------------------------------------------------------
