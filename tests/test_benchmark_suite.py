@@ -138,6 +138,8 @@ def test_every_problem_is_listed_at_once(tmp_path):
         ("suite: x\nassemblies: [paper_a]\nrank: speed\n", "rank"),
         ("suite: x\nassemblies: [paper_a]\noptions: {integrator: euler}\n", "options.integrator"),
         ("suite: x\nassemblies: [paper_a]\noptions: {backend: gpu}\n", "options.backend"),
+        ("suite: x\nassemblies: [paper_a]\ncontrollers: [{name: c}]\n", "controllers[0]"),
+        ("suite: x\nassemblies: [paper_a]\nprofiles: [{name: p}]\n", "profiles[0]"),
         (
             "suite: x\nassemblies: [paper_a]\ntasks: [{name: t, events: ['payload:t=1']}]\n",
             "tasks[0].events[0]",

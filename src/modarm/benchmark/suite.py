@@ -386,17 +386,28 @@ def _assembly(r: _Reader, item: object, key: str) -> AssemblyEntry | None:
     return AssemblyEntry(path, key, name, xa, pk) if path else None
 
 
+def _named_base(
+    r: _Reader, m: dict, key: str, field: str, what: str
+) -> tuple[str | None, str | None] | None:
+    """(the value of ``field``, the entry's name: ``name`` or that value) of the mapping
+    ``m`` at ``key``; None, the problem kept, where ``field`` (``what``) is missing."""
+    if field not in m:
+        r.problem(key, f"a {field} mapping needs '{field}' ({what})")
+        return None
+    base = r.text(m[field], f"{key}.{field}")
+    return base, (r.text(m.get("name", base), f"{key}.name", name=True) if base else None)
+
+
 def _controller(r: _Reader, item: object, key: str) -> ControllerEntry | None:
     if isinstance(item, str):
         return ControllerEntry(item, item, key) if r.text(item, key) else None
     m = r.mapping(item, key, CONTROLLER_KEYS)
     if m is None:
         return None
-    if "controller" not in m:
-        r.problem(key, "a controller mapping needs 'controller' (a built-in name or a plugin)")
+    named = _named_base(r, m, key, "controller", "a built-in name or a plugin")
+    if named is None:
         return None
-    ctrl = r.text(m["controller"], f"{key}.controller")
-    name = r.text(m.get("name", ctrl), f"{key}.name", name=True) if ctrl else None
+    ctrl, name = named
     gains = r.text(m["gains"], f"{key}.gains") if "gains" in m else None
     params = r.pairs(m.get("params"), f"{key}.params")
     grid = []
@@ -425,11 +436,10 @@ def _profile(r: _Reader, item: object, key: str) -> ProfileEntry | None:
     if not isinstance(item, dict):
         r.problem(key, f"expected a profile name or a mapping, got {item!r}")
         return None
-    if "profile" not in item:
-        r.problem(key, "a profile mapping needs 'profile' (the base profile)")
+    named = _named_base(r, item, key, "profile", "the base profile")
+    if named is None:
         return None
-    base = r.text(item["profile"], f"{key}.profile")
-    name = r.text(item.get("name", base), f"{key}.name", name=True) if base else None
+    base, name = named
     over = tuple((k, _frozen(v)) for k, v in item.items() if k not in PROFILE_KEYS)
     return ProfileEntry(name, base, key, over) if (base and name) else None
 
