@@ -194,10 +194,6 @@ def solve_path(
             singularity, a waypoint not reached, or a joint reference that breaks a
             position or velocity limit between waypoints (each with the waypoint and joint).
     """
-    import pink
-    from pink.limits import ConfigurationLimit
-    from pink.tasks import FrameTask
-
     opt = options or IKOptions()
     name = frame or path.frame
     if name is None:
@@ -208,86 +204,16 @@ def solve_path(
     if q.shape != (model.nq,):
         raise TaskSpaceError(f"q_start has {q.size} values for {model.nq} joints")
     reach, origin = chain_length(model, fid, q)
-    wps = path.waypoints
-    for k, w in enumerate(wps):
-        dist = float(np.linalg.norm(w.position - origin))
-        if dist > reach * (1.0 + 1e-9):
-            raise TaskSpaceError(
-                f"out of reach: {dist:.4g} m from the first joint ({names[0]}), the arm "
-                f"reaches at most {reach:.4g} m",
-                waypoint=k,
-                time=w.time,
-            )
-    data = model.createData()
-    lo, hi = model.lowerPositionLimit, model.upperPositionLimit
-    limited = (hi > lo + 1e-10) & (hi < 1e20)
-    if np.any(limited & ((q < lo) | (q > hi))):
-        j = int(np.flatnonzero(limited & ((q < lo) | (q > hi)))[0])
+    _check_reach(path, reach, origin, names)
+    lo, hi = _position_limits(model)
+    outside = np.flatnonzero((q < lo) | (q > hi))
+    if outside.size:
+        j = int(outside[0])
         raise TaskSpaceError(
             f"q_start = {q[j]:.6g} is outside the joint's limits [{lo[j]:g}, {hi[j]:g}]",
             joint=names[j],
         )
-    task = FrameTask(name, position_cost=1.0, orientation_cost=1.0 if path.oriented else 0.0)
-    limits = [ConfigurationLimit(model, config_limit_gain=opt.limit_gain)]
-    K = len(wps)
-    qs = np.empty((K, model.nq))
-    ep = np.empty(K)
-    er = np.empty(K)
-    its = np.zeros(K, dtype=np.int64)
-    cond = np.empty(K)
-    config = pink.Configuration(model, data, q)
-    for k, w in enumerate(wps):
-        pin.framesForwardKinematics(model, data, config.q)
-        rot = w.rotation if w.rotation is not None else data.oMf[fid].rotation.copy()
-        task.set_target(pin.SE3(rot, w.position))
-        target_rot = w.rotation
-        e_p, e_r = _errors(data, fid, w.position, target_rot)
-        it = 0
-        while (e_p > opt.position_tolerance or e_r > opt.orientation_tolerance) and (
-            it < opt.max_iterations
-        ):
-            dq = pink.solve_ik(
-                config, [task], 1.0, solver=opt.solver, damping=opt.damping, limits=limits
-            )
-            config.integrate_inplace(dq, 1.0)
-            pin.framesForwardKinematics(model, data, config.q)
-            e_p, e_r = _errors(data, fid, w.position, target_rot)
-            it += 1
-        if e_p > opt.position_tolerance or e_r > opt.orientation_tolerance:
-            at = _at_limit(model, config.q, names)
-            what = f"|p - p_k| = {e_p:.3g} m" + (f", |R error| = {e_r:.3g} rad" if e_r else "")
-            c = _conditioning(model, data, fid, config.q, path.oriented, reach)
-            if at is None and c < opt.stall_singular_tolerance:
-                raise TaskSpaceError(
-                    f"singular configuration: not reached ({what} after {it} iterations) with "
-                    f"the task Jacobian's sigma_min / sigma_max = {c:.3g} < "
-                    f"{opt.stall_singular_tolerance:g} (the path runs into a singularity)",
-                    waypoint=k,
-                    time=w.time,
-                )
-            if at is not None:
-                raise TaskSpaceError(
-                    f"joint limit: not reached ({what} after {it} iterations) with the joint "
-                    "at its position limit",
-                    waypoint=k,
-                    joint=at,
-                    time=w.time,
-                )
-            raise TaskSpaceError(
-                f"not reached: {what} after {it} iterations (outside the workspace, or too "
-                "far from the previous waypoint)",
-                waypoint=k,
-                time=w.time,
-            )
-        c = _conditioning(model, data, fid, config.q, path.oriented, reach)
-        if c < opt.singular_tolerance:
-            raise TaskSpaceError(
-                f"singular configuration: the task Jacobian's sigma_min / sigma_max = {c:.3g} "
-                f"< {opt.singular_tolerance:g} (the path runs through a singularity)",
-                waypoint=k,
-                time=w.time,
-            )
-        qs[k], ep[k], er[k], its[k], cond[k] = config.q, e_p, e_r, it, c
+    qs, ep, er, its, cond = _solve_waypoints(model, fid, name, path, q, reach, names, opt)
     ref = SplineReference(
         path.times,
         qs,
@@ -298,20 +224,178 @@ def solve_path(
     vel = velocity_limits
     if vel is None:
         vel = np.where(model.velocityLimit > 0, model.velocityLimit, np.inf)
-    bad = first_violation(
-        ref, np.where(limited, lo, -np.inf), np.where(limited, hi, np.inf), np.asarray(vel)
-    )
-    if bad is not None:
-        where = f"between waypoints {bad.sample} and {bad.sample + 1}"
-        raise TaskSpaceError(
-            f"the joint reference reaches {bad.quantity} {bad.value:.6g} at t = {bad.time:.6g} "
-            f"s ({where if bad.between else 'at the waypoint'}), outside the joint's "
-            f"{bad.quantity} limit {bad.limit}",
-            waypoint=bad.sample,
-            joint=names[bad.joint],
-            time=float(path.times[bad.sample]),
-        )
+    _check_reference(ref, path, lo, hi, vel, names)
     return IKSolution(path, name, qs, ep, er, its, cond, reach, ref)
+
+
+def _solve_waypoints(
+    model: pin.Model,
+    fid: int,
+    name: str,
+    path: TaskPath,
+    q: np.ndarray,
+    reach: float,
+    names: list[str],
+    opt: IKOptions,
+) -> tuple[np.ndarray, ...]:
+    """The IK from ``q`` through every waypoint of ``path`` for frame ``name``: q (K, n),
+    the position [m] and orientation [rad] errors, iterations and conditioning, each (K,).
+
+    Raises:
+        TaskSpaceError: a waypoint not reached (:func:`_not_reached`), or reached at a
+            conditioning below ``opt.singular_tolerance``.
+    """
+    import pink
+    from pink.limits import ConfigurationLimit
+    from pink.tasks import FrameTask
+
+    data = model.createData()
+    task = FrameTask(name, position_cost=1.0, orientation_cost=1.0 if path.oriented else 0.0)
+    limits = [ConfigurationLimit(model, config_limit_gain=opt.limit_gain)]
+    K = len(path.waypoints)
+    qs = np.empty((K, model.nq))
+    ep = np.empty(K)
+    er = np.empty(K)
+    its = np.zeros(K, dtype=np.int64)
+    cond = np.empty(K)
+    config = pink.Configuration(model, data, q)
+    for k, w in enumerate(path.waypoints):
+        e_p, e_r, it = _converge(config, model, data, fid, task, limits, w, opt)
+        if e_p > opt.position_tolerance or e_r > opt.orientation_tolerance:
+            raise _not_reached(model, data, fid, config.q, path, reach, names, opt, k, e_p, e_r, it)
+        c = _conditioning(model, data, fid, config.q, path.oriented, reach)
+        if c < opt.singular_tolerance:
+            raise TaskSpaceError(
+                f"singular configuration: the task Jacobian's sigma_min / sigma_max = {c:.3g} "
+                f"< {opt.singular_tolerance:g} (the path runs through a singularity)",
+                waypoint=k,
+                time=w.time,
+            )
+        qs[k], ep[k], er[k], its[k], cond[k] = config.q, e_p, e_r, it, c
+    return qs, ep, er, its, cond
+
+
+def _position_limits(model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) position limits (n,) [rad or m]: the model's, -inf / inf for a joint
+    without limits (equal bounds or an upper bound of 1e20 or more)."""
+    lo, hi = model.lowerPositionLimit, model.upperPositionLimit
+    limited = (hi > lo + 1e-10) & (hi < 1e20)
+    return np.where(limited, lo, -np.inf), np.where(limited, hi, np.inf)
+
+
+def _check_reach(path: TaskPath, reach: float, origin: np.ndarray, names: list[str]) -> None:
+    """Every waypoint lies within ``reach`` [m] of the first joint at ``origin`` (3,).
+
+    Raises:
+        TaskSpaceError: the first one that does not, by waypoint.
+    """
+    for k, w in enumerate(path.waypoints):
+        dist = float(np.linalg.norm(w.position - origin))
+        if dist > reach * (1.0 + 1e-9):
+            raise TaskSpaceError(
+                f"out of reach: {dist:.4g} m from the first joint ({names[0]}), the arm "
+                f"reaches at most {reach:.4g} m",
+                waypoint=k,
+                time=w.time,
+            )
+
+
+def _converge(config, model: pin.Model, data, fid: int, task, limits, w, opt: IKOptions):
+    """Iterate the IK from ``config`` (updated in place) toward waypoint ``w``:
+    (position error [m], orientation error [rad], iterations) where it stops, converged or
+    after ``opt.max_iterations``."""
+    import pink
+
+    pin.framesForwardKinematics(model, data, config.q)
+    rot = w.rotation if w.rotation is not None else data.oMf[fid].rotation.copy()
+    task.set_target(pin.SE3(rot, w.position))
+    target_rot = w.rotation
+    e_p, e_r = _errors(data, fid, w.position, target_rot)
+    it = 0
+    while (e_p > opt.position_tolerance or e_r > opt.orientation_tolerance) and (
+        it < opt.max_iterations
+    ):
+        dq = pink.solve_ik(
+            config, [task], 1.0, solver=opt.solver, damping=opt.damping, limits=limits
+        )
+        config.integrate_inplace(dq, 1.0)
+        pin.framesForwardKinematics(model, data, config.q)
+        e_p, e_r = _errors(data, fid, w.position, target_rot)
+        it += 1
+    return e_p, e_r, it
+
+
+def _not_reached(
+    model: pin.Model,
+    data,
+    fid: int,
+    q: np.ndarray,
+    path: TaskPath,
+    reach: float,
+    names: list[str],
+    opt: IKOptions,
+    k: int,
+    e_p: float,
+    e_r: float,
+    it: int,
+) -> TaskSpaceError:
+    """Why waypoint ``k`` was not reached at ``q``: a singularity (the stalled Jacobian's
+    conditioning below ``opt.stall_singular_tolerance``), a joint at its limit (named), or
+    neither (outside the workspace or too far a step)."""
+    w = path.waypoints[k]
+    at = _at_limit(model, q, names)
+    what = f"|p - p_k| = {e_p:.3g} m" + (f", |R error| = {e_r:.3g} rad" if e_r else "")
+    c = _conditioning(model, data, fid, q, path.oriented, reach)
+    if at is None and c < opt.stall_singular_tolerance:
+        return TaskSpaceError(
+            f"singular configuration: not reached ({what} after {it} iterations) with "
+            f"the task Jacobian's sigma_min / sigma_max = {c:.3g} < "
+            f"{opt.stall_singular_tolerance:g} (the path runs into a singularity)",
+            waypoint=k,
+            time=w.time,
+        )
+    if at is not None:
+        return TaskSpaceError(
+            f"joint limit: not reached ({what} after {it} iterations) with the joint "
+            "at its position limit",
+            waypoint=k,
+            joint=at,
+            time=w.time,
+        )
+    return TaskSpaceError(
+        f"not reached: {what} after {it} iterations (outside the workspace, or too "
+        "far from the previous waypoint)",
+        waypoint=k,
+        time=w.time,
+    )
+
+
+def _check_reference(
+    ref: SplineReference,
+    path: TaskPath,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    vel: object,
+    names: list[str],
+) -> None:
+    """The joint reference stays within [lo, hi] (n,) [rad] and |qd| <= ``vel`` (n,)
+    [rad/s] between the waypoints too.
+
+    Raises:
+        TaskSpaceError: the first violation, with its waypoint, joint and time.
+    """
+    bad = first_violation(ref, lo, hi, np.asarray(vel))
+    if bad is None:
+        return
+    where = f"between waypoints {bad.sample} and {bad.sample + 1}"
+    raise TaskSpaceError(
+        f"the joint reference reaches {bad.quantity} {bad.value:.6g} at t = {bad.time:.6g} "
+        f"s ({where if bad.between else 'at the waypoint'}), outside the joint's "
+        f"{bad.quantity} limit {bad.limit}",
+        waypoint=bad.sample,
+        joint=names[bad.joint],
+        time=float(path.times[bad.sample]),
+    )
 
 
 def frame_placements(model: pin.Model, frame: str, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
