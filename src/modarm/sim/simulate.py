@@ -33,6 +33,58 @@ def _path(controller) -> str:
     return "python_callback" if isinstance(controller, PythonCallback) else "kernel"
 
 
+def _initial_state(
+    plant: Plant, controller: Controller, q0: object, qd0: object | None, z0: object | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q0, qd0, z0) as float vectors: q0 and qd0 (n,) (qd0 default 0), z0 the controller's
+    state size (default ``controller.initial_state()``).
+
+    Raises:
+        DimensionError: the controller's joints or a vector's size do not match.
+    """
+    n = plant.n
+    if controller.n != n:
+        raise DimensionError("controller joints", (n,), (controller.n,))
+    q0 = np.asarray(q0, dtype=float).reshape(-1)
+    qd0 = np.zeros(n) if qd0 is None else np.asarray(qd0, dtype=float).reshape(-1)
+    z0 = controller.initial_state() if z0 is None else np.asarray(z0, dtype=float).reshape(-1)
+    for name, v, size in (("q0", q0, n), ("qd0", qd0, n), ("z0", z0, controller.state_size)):
+        if v.shape != (size,):
+            raise DimensionError(name, (size,), v.shape)
+    return q0, qd0, z0
+
+
+def _record(
+    plant: Plant,
+    controller: Controller,
+    compiled_form: object,
+    cfg: SimulationConfig,
+    q0: np.ndarray,
+    qd0: np.ndarray,
+    robot: object | None,
+) -> dict:
+    """The run's record before it runs: plant, joints, controller (and the path the core
+    runs it on), settings, initial state, seed, package versions, the assembly if any."""
+    record = {
+        "plant": plant.name,
+        "joint_names": plant.joint_names,
+        "controller": {**controller.to_dict(), "path": _path(compiled_form)},
+        "simulation": cfg.to_dict(),
+        "q0": q0.tolist(),
+        "qd0": qd0.tolist(),
+        "seed": cfg.seed,
+        "versions": package_versions(),
+    }
+    if robot is not None:
+        src = getattr(robot, "source", None)
+        record["assembly"] = {
+            "name": getattr(robot, "name", None),
+            "file": str(src) if src is not None else None,
+            "sha256": getattr(robot, "source_sha256", None),
+        }
+    return record
+
+
 def simulate(
     plant: Plant,
     controller: Controller,
@@ -80,15 +132,7 @@ def simulate(
     """
     cfg = config if config is not None else SimulationConfig()
     compiled_form = run_controller(controller)  # SimulationError if it is no controller
-    n = plant.n
-    if controller.n != n:
-        raise DimensionError("controller joints", (n,), (controller.n,))
-    q0 = np.asarray(q0, dtype=float).reshape(-1)
-    qd0 = np.zeros(n) if qd0 is None else np.asarray(qd0, dtype=float).reshape(-1)
-    z0 = controller.initial_state() if z0 is None else np.asarray(z0, dtype=float).reshape(-1)
-    for name, v, size in (("q0", q0, n), ("qd0", qd0, n), ("z0", z0, controller.state_size)):
-        if v.shape != (size,):
-            raise DimensionError(name, (size,), v.shape)
+    q0, qd0, z0 = _initial_state(plant, controller, q0, qd0, z0)
     x0 = np.concatenate((q0, qd0, z0))
     cfg, act, act_record = actuation_setup(actuation, plant, cfg, q0, qd0)
     switches = schedule(
@@ -100,23 +144,7 @@ def simulate(
         allow_overload=allow_overload,
     )
     # the controller is not told: its tables and any model in them are its own
-    record = {
-        "plant": plant.name,
-        "joint_names": plant.joint_names,
-        "controller": {**controller.to_dict(), "path": _path(compiled_form)},
-        "simulation": cfg.to_dict(),
-        "q0": q0.tolist(),
-        "qd0": qd0.tolist(),
-        "seed": cfg.seed,
-        "versions": package_versions(),
-    }
-    if robot is not None:
-        src = getattr(robot, "source", None)
-        record["assembly"] = {
-            "name": getattr(robot, "name", None),
-            "file": str(src) if src is not None else None,
-            "sha256": getattr(robot, "source_sha256", None),
-        }
+    record = _record(plant, controller, compiled_form, cfg, q0, qd0, robot)
     if act_record is not None:
         record["actuation"] = act_record
     if switches:
