@@ -191,16 +191,7 @@ def parse_assembly(text: str, *, source: str | None = None) -> AssemblySpec:
         AssemblyFormatError: malformed YAML (with its line number) or schema violations.
         DuplicateInstanceError, DanglingModuleError.
     """
-    try:
-        data = yaml.safe_load(text)
-    except yaml.MarkedYAMLError as err:
-        line = err.problem_mark.line + 1 if err.problem_mark is not None else None
-        raise AssemblyFormatError(
-            f"malformed YAML: {err.problem}", source=source, line=line
-        ) from err
-    except yaml.YAMLError as err:
-        raise AssemblyFormatError(f"malformed YAML: {err}", source=source) from err
-    data = _mapping(data, "the file", source)
+    data = _mapping(_load_yaml(text, source), "the file", source)
     _check_keys(data, _TOP_KEYS, "top level", source)
     for key in ("name", "chain"):
         if key not in data:
@@ -211,88 +202,115 @@ def parse_assembly(text: str, *, source: str | None = None) -> AssemblySpec:
         raise _err("description must be text", source)
     library = library_entries(data.get("library"), lambda msg: _err(msg, source))
     gravity = _triple(data.get("gravity", [0.0, 0.0, -9.81]), "gravity", source)
-    base_d = _mapping(data.get("base", {}) or {}, "base", source)
+    base = _base_pose(data.get("base", {}) or {}, source)
+    chain = data["chain"]
+    if not isinstance(chain, list) or not chain:
+        raise _err("chain must be a non-empty list of module instances", source)
+    instances = tuple(_instance(i, item, source) for i, item in enumerate(chain))
+    return AssemblySpec(
+        name=name,
+        instances=instances,
+        gravity=gravity,
+        base=base,
+        description=description,
+        source=source,
+        library=library,
+    )
+
+
+def _load_yaml(text: str, source: str | None) -> object:
+    """The YAML document of ``text``.
+
+    Raises:
+        AssemblyFormatError: malformed YAML, with its line when YAML knows it.
+    """
+    try:
+        return yaml.safe_load(text)
+    except yaml.MarkedYAMLError as err:
+        line = err.problem_mark.line + 1 if err.problem_mark is not None else None
+        raise AssemblyFormatError(
+            f"malformed YAML: {err.problem}", source=source, line=line
+        ) from err
+    except yaml.YAMLError as err:
+        raise AssemblyFormatError(f"malformed YAML: {err}", source=source) from err
+
+
+def _base_pose(value: object, source: str | None) -> Pose:
+    """The ``base:`` mapping as a :class:`Pose` (xyz [m], rpy from ``rpy_deg`` [deg])."""
+    base_d = _mapping(value, "base", source)
     _check_keys(base_d, _BASE_KEYS, "base", source)
-    base = Pose(
+    return Pose(
         xyz=_triple(base_d.get("xyz", [0, 0, 0]), "base.xyz", source),
         rpy=tuple(
             math.radians(v)
             for v in _triple(base_d.get("rpy_deg", [0, 0, 0]), "base.rpy_deg", source)
         ),
     )
-    chain = data["chain"]
-    if not isinstance(chain, list) or not chain:
-        raise _err("chain must be a non-empty list of module instances", source)
-    instances = []
-    for i, item in enumerate(chain):
-        where = f"chain[{i}]"
-        item = _mapping(item, where, source)
-        _check_keys(item, _INST_KEYS, where, source)
-        for key in ("name", "module"):
-            if key not in item:
-                raise _err(f"{where}: missing key '{key}'", source)
-        iname = _name(item["name"], f"{where}.name", source)
-        module = _name(item["module"], f"{where}.module", source)
-        if i == 0:
-            if "mate" in item:
-                raise _err(
-                    f"instance '{iname}': the first instance has 'mount' (on the base), not 'mate'",
-                    source,
-                )
-            mount = _mapping(item.get("mount", {}) or {}, f"{where}.mount", source)
-            _check_keys(mount, _MOUNT_KEYS, f"{where}.mount", source)
-            instances.append(
-                InstanceSpec(
-                    name=iname,
-                    module=module,
-                    connector=_name(
-                        mount.get("connector", "input"), f"{where}.mount.connector", source
-                    ),
-                    twist_deg=_number(
-                        mount.get("twist_deg", 0.0), f"{where}.mount.twist_deg", source
-                    ),
-                )
-            )
-            continue
-        if "mount" in item:
+
+
+def _instance(i: int, item: object, source: str | None) -> InstanceSpec:
+    """Entry ``i`` of the chain: the first one mounted on the base, every other mated.
+
+    Raises:
+        AssemblyFormatError: a key missing or unknown, a mount or mate where it does not
+            belong, a malformed mate; DanglingModuleError: a later instance without a mate.
+    """
+    where = f"chain[{i}]"
+    item = _mapping(item, where, source)
+    _check_keys(item, _INST_KEYS, where, source)
+    for key in ("name", "module"):
+        if key not in item:
+            raise _err(f"{where}: missing key '{key}'", source)
+    iname = _name(item["name"], f"{where}.name", source)
+    module = _name(item["module"], f"{where}.module", source)
+    if i == 0:
+        if "mate" in item:
             raise _err(
-                f"instance '{iname}': only the first instance is mounted on the base; use 'mate'",
+                f"instance '{iname}': the first instance has 'mount' (on the base), not 'mate'",
                 source,
             )
-        if "mate" not in item:
-            raise DanglingModuleError(
-                iname,
-                source=source,
-                hint="give it 'mate: {to: <instance>.<connector>, connector: <own connector>}'",
-            )
-        mate = _mapping(item["mate"], f"{where}.mate", source)
-        _check_keys(mate, _MATE_KEYS, f"{where}.mate", source)
-        to = mate.get("to")
-        if not isinstance(to, str) or to.count(".") != 1:
-            raise _err(
-                f"instance '{iname}': mate.to must be '<instance>.<connector>', got {to!r}", source
-            )
-        parent, pconn = to.split(".")
-        if "connector" not in mate:
-            raise _err(f"instance '{iname}': mate needs 'connector' (its own connector)", source)
-        instances.append(
-            InstanceSpec(
-                name=iname,
-                module=module,
-                connector=_name(mate["connector"], f"{where}.mate.connector", source),
-                parent=_name(parent, f"{where}.mate.to", source),
-                parent_connector=_name(pconn, f"{where}.mate.to", source),
-                twist_deg=_number(mate.get("twist_deg", 0.0), f"{where}.mate.twist_deg", source),
-            )
+        mount = _mapping(item.get("mount", {}) or {}, f"{where}.mount", source)
+        _check_keys(mount, _MOUNT_KEYS, f"{where}.mount", source)
+        return InstanceSpec(
+            name=iname,
+            module=module,
+            connector=_name(mount.get("connector", "input"), f"{where}.mount.connector", source),
+            twist_deg=_number(mount.get("twist_deg", 0.0), f"{where}.mount.twist_deg", source),
         )
-    return AssemblySpec(
-        name=name,
-        instances=tuple(instances),
-        gravity=gravity,
-        base=base,
-        description=description,
-        source=source,
-        library=library,
+    if "mount" in item:
+        raise _err(
+            f"instance '{iname}': only the first instance is mounted on the base; use 'mate'",
+            source,
+        )
+    if "mate" not in item:
+        raise DanglingModuleError(
+            iname,
+            source=source,
+            hint="give it 'mate: {to: <instance>.<connector>, connector: <own connector>}'",
+        )
+    return _mated(iname, module, item["mate"], where, source)
+
+
+def _mated(iname: str, module: str, value: object, where: str, source: str | None) -> InstanceSpec:
+    """Instance ``iname`` of ``module`` mated by its ``mate:`` mapping ``value``
+    (``to: <instance>.<connector>``, its own ``connector``, ``twist_deg``)."""
+    mate = _mapping(value, f"{where}.mate", source)
+    _check_keys(mate, _MATE_KEYS, f"{where}.mate", source)
+    to = mate.get("to")
+    if not isinstance(to, str) or to.count(".") != 1:
+        raise _err(
+            f"instance '{iname}': mate.to must be '<instance>.<connector>', got {to!r}", source
+        )
+    parent, pconn = to.split(".")
+    if "connector" not in mate:
+        raise _err(f"instance '{iname}': mate needs 'connector' (its own connector)", source)
+    return InstanceSpec(
+        name=iname,
+        module=module,
+        connector=_name(mate["connector"], f"{where}.mate.connector", source),
+        parent=_name(parent, f"{where}.mate.to", source),
+        parent_connector=_name(pconn, f"{where}.mate.to", source),
+        twist_deg=_number(mate.get("twist_deg", 0.0), f"{where}.mate.twist_deg", source),
     )
 
 
