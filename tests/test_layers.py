@@ -27,8 +27,9 @@ LAYERS: tuple[frozenset[str], ...] = tuple(
         "actuation",  # actuators and sensors: module data -> profile -> packed arrays, laws
         "sim",  # the closed loop (compiled driver, batch, step plan, composition of a run)
         "hinf sweep",  # on runs: the H-infinity check of one run; the sweep over assemblies
-        "studies",  # reproduction, attenuation, robustness: many runs, one report
         "benchmark",  # suites of runs on Dask (the sweep's run status and store schema)
+        "studies",  # reproduction, attenuation, robustness: many runs, one report (the
+        # robustness study is suites of the benchmark engine; benchmark imports no study)
         "sampled",  # the sampled-data design of the law (a plugin controller, loaded by name);
         # its deployment table and guarantees read the runs of a benchmark suite
         "studio",  # the browser front-end

@@ -116,8 +116,9 @@ def test_sweep_reads_the_inventorys_library_list(lab, tmp_path, capsys):
 
 
 def test_studio_and_the_study_take_the_folders(lab, tmp_path):
+    from modarm.benchmark.prepare import prepare_suite
     from modarm.commands.studio import add_arguments
-    from modarm.studies.robustness import _case
+    from modarm.studies.robustness import StudySize, profiles_suite
     from modarm.studio.library_sets import SEARCH_PATH, discover_sets
     from modarm.studio.session import StudioSession
 
@@ -141,8 +142,11 @@ def test_studio_and_the_study_take_the_folders(lab, tmp_path):
     )
     other.open(lab / "arm.yaml")  # its library: list, loaded on open
     assert other.complete and other.robot.dof == 3
-    case = _case(str(lab / "arm_plain.yaml"), tuple(str(lab / f) for f in FOLDERS))
-    assert case.robot.dof == 3
+    size = StudySize(
+        assemblies=(str(lab / "arm_plain.yaml"),), modules=tuple(str(lab / f) for f in FOLDERS)
+    )
+    (built,) = prepare_suite(profiles_suite(size)).assemblies.assemblies
+    assert built.robot.dof == 3
 
 
 # --- the path itself ----------------------------------------------------------------------------

@@ -1,8 +1,11 @@
 """``modarm study robustness``: the controllers under real drives and sensors.
 
 Runs :func:`modarm.studies.robustness.run_study` (profiles, then the control period and
-noise sweeps until each controller fails) and writes ``DIR/robustness.md`` (tables),
-``DIR/robustness.json`` (every cell) and ``DIR/robustness_{period,noise,torque}.png``.
+noise sweeps until each controller fails: suites of the benchmark engine, on Dask, stored
+in ``DIR/robustness.sqlite`` so that the same command again resumes) and writes
+``DIR/robustness.md`` (tables), ``DIR/robustness.json`` (every cell) and
+``DIR/robustness_{period,period_delay,noise,torque}.png``
+(:func:`modarm.studies.robustness_report.write_study`).
 The default size runs in minutes on 2 cores (5 s runs, errors after 3 s: the fair
 gains' slow closed-loop pole is about 1.9 1/s); ``--full`` is the 20 s study on
 every assembly.
@@ -16,7 +19,8 @@ import sys
 from modarm.actuation.errors import ActuationConfigError
 from modarm.actuation.profile import ProfileName, profile_names
 from modarm.commands._library import add_modules_option
-from modarm.studies.robustness import NOISES, PERIODS, StudySize, run_study, write_study
+from modarm.studies.robustness import NOISES, PERIODS, StudySize, run_study
+from modarm.studies.robustness_report import write_study
 
 NAME = "robustness"
 HELP = "the controllers under the actuator/sensor profiles, control-period and noise sweeps"
@@ -102,6 +106,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="a parameter of the --controller controllers (repeatable; comma-separated "
         "values are per joint)",
     )
+    parser.add_argument(
+        "--db", metavar="FILE", help="SQLite results store (default: DIR/robustness.sqlite)"
+    )
+    parser.add_argument(
+        "--scheduler",
+        help="address of an existing Dask scheduler (default: a LocalCluster on this machine)",
+    )
+    parser.add_argument("--workers", type=int, default=2, help="local worker processes")
 
 
 def size_from_args(args: argparse.Namespace) -> StudySize:
@@ -169,6 +181,8 @@ def run(args: argparse.Namespace) -> int:
             if cell.diverged
             else (f"max|e| {e:.3g} rad" if e is not None else "-")
         )
+        if cell.status not in ("done", "missing"):
+            state = cell.status
         what = cell.profile
         if cell.part.startswith("period"):
             delay = " +delay" if cell.part == "period_delay" else ""
@@ -181,7 +195,10 @@ def run(args: argparse.Namespace) -> int:
             flush=True,
         )
 
-    result = run_study(size, report)
+    from pathlib import Path
+
+    db = Path(args.db) if args.db else Path(args.out) / "robustness.sqlite"
+    result = run_study(size, db, report, scheduler=args.scheduler, workers=args.workers)
     for path in write_study(result, args.out):
         print(f"wrote {path}")
     return 0
