@@ -296,6 +296,27 @@ class ComposedRun:
         return res, err
 
 
+def run_config(options: RunOptions, plan: StepPlan) -> SimulationConfig:
+    """The :class:`SimulationConfig` of ``options`` at the step and integrator of
+    ``plan`` (the divergence bound and the error window from ``max_error`` and ``settle``
+    [s] when they are set)."""
+    extra = {} if options.max_error is None else {"max_error": options.max_error}
+    if options.settle is not None:
+        extra["error_window"] = (options.settle, math.inf)
+    return SimulationConfig(
+        duration=options.duration,
+        step=plan.step,
+        integrator=plan.integrator,
+        mode=options.mode,
+        control_period=options.control_period,
+        backend=options.backend,
+        record_rate=options.record_rate,
+        seed=options.seed,
+        progress=options.progress,
+        **extra,
+    )
+
+
 def compose_run(
     robot,
     options: RunOptions,
@@ -345,21 +366,7 @@ def compose_run(
             integrator=options.integrator,
             budget=options.budget,
         )
-    extra = {} if options.max_error is None else {"max_error": options.max_error}
-    if options.settle is not None:
-        extra["error_window"] = (options.settle, math.inf)
-    cfg = SimulationConfig(
-        duration=options.duration,
-        step=plan.step,
-        integrator=plan.integrator,
-        mode=options.mode,
-        control_period=options.control_period,
-        backend=options.backend,
-        record_rate=options.record_rate,
-        seed=options.seed,
-        progress=options.progress,
-        **extra,
-    )
+    cfg = run_config(options, plan)
     validate.check_run_fits(cfg.duration, cfg.step, robot.plant.n, record_every=cfg.record_steps)
     return ComposedRun(
         case,
