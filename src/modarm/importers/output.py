@@ -76,10 +76,35 @@ def write_import(
         ImportOutputError: ``out_dir`` is not empty (without ``force``) or cannot be written.
         ModarmError: a written module or assembly does not load (nothing is written then).
     """
-    from modarm.assembly.robot import build_robot
-    from modarm.modules.library import ModuleLibrary
-
     out_dir = Path(out_dir)
+    tmp = _staging_folder(out_dir, force)
+    try:
+        written_modules = []
+        for spec in modules:
+            rel = f"{spec.name}.urdf"
+            (tmp / rel).write_text(module_urdf(spec))
+            written_modules.append(rel)
+        written_assets = _write_assets(tmp, assets or {}, texts or {})
+        written_assemblies = _write_assemblies(tmp, assemblies)
+        _replace_folder(out_dir, tmp)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return ImportResult(
+        directory=out_dir,
+        modules=tuple(written_modules),
+        assemblies=tuple(written_assemblies),
+        assets=tuple(written_assets),
+    )
+
+
+def _staging_folder(out_dir: Path, force: bool) -> Path:
+    """A new empty folder beside ``out_dir`` to write into before it replaces ``out_dir``.
+
+    Raises:
+        ImportOutputError: ``out_dir`` is a file, or a non-empty folder without ``force``;
+            its parent does not exist or cannot be written.
+    """
     if out_dir.exists() and not out_dir.is_dir():
         raise ImportOutputError("exists and is not a folder", source=str(out_dir))
     if out_dir.is_dir() and any(out_dir.iterdir()) and not force:
@@ -91,46 +116,56 @@ def write_import(
     if not parent.is_dir():
         raise ImportOutputError(f"parent folder '{parent}' does not exist", source=str(out_dir))
     try:
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".tmp", dir=parent))
+        return Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".tmp", dir=parent))
     except OSError as err:
         raise ImportOutputError(f"cannot write: {err.strerror}", source=str(out_dir)) from err
-    try:
-        written_modules, written_assemblies, written_assets = [], [], []
-        for spec in modules:
-            rel = f"{spec.name}.urdf"
-            (tmp / rel).write_text(module_urdf(spec))
-            written_modules.append(rel)
-        for rel, src in (assets or {}).items():
-            target = tmp / _safe_relative(rel)
-            target.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(src, target)
-            written_assets.append(rel)
-        for rel, text in (texts or {}).items():
-            target = tmp / _safe_relative(rel)
-            target.parent.mkdir(parents=True, exist_ok=True)
-            target.write_text(text)
-            written_assets.append(rel)
-        library = ModuleLibrary.load(tmp)
-        for spec in assemblies:
-            rel = f"{spec.name}.yaml"
-            path = tmp / rel
-            spec = replace(spec, library=".", source=str(path))
-            path.write_text(dump_assembly(spec))
-            build_robot(spec, library, source=path)
-            written_assemblies.append(rel)
-        old = None
-        if out_dir.exists():
-            old = parent / f".{out_dir.name}.old.{tmp.name}"
-            out_dir.rename(old)
-        tmp.rename(out_dir)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return ImportResult(
-        directory=out_dir,
-        modules=tuple(written_modules),
-        assemblies=tuple(written_assemblies),
-        assets=tuple(written_assets),
-    )
+
+
+def _write_assets(tmp: Path, assets: Mapping[str, Path], texts: Mapping[str, str]) -> list[str]:
+    """Copy ``assets`` and write ``texts`` at their relative paths in ``tmp``; their paths."""
+    written = []
+    for rel, src in assets.items():
+        target = tmp / _safe_relative(rel)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(src, target)
+        written.append(rel)
+    for rel, text in texts.items():
+        target = tmp / _safe_relative(rel)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_text(text)
+        written.append(rel)
+    return written
+
+
+def _write_assemblies(tmp: Path, assemblies: Sequence[AssemblySpec]) -> list[str]:
+    """Write each assembly as ``<name>.yaml`` (``library: .``) in ``tmp`` and build it on
+    the modules written there; their file names.
+
+    Raises:
+        ModarmError: a module or an assembly does not load.
+    """
+    from modarm.assembly.robot import build_robot
+    from modarm.modules.library import ModuleLibrary
+
+    library = ModuleLibrary.load(tmp)
+    written = []
+    for spec in assemblies:
+        rel = f"{spec.name}.yaml"
+        path = tmp / rel
+        spec = replace(spec, library=".", source=str(path))
+        path.write_text(dump_assembly(spec))
+        build_robot(spec, library, source=path)
+        written.append(rel)
+    return written
+
+
+def _replace_folder(out_dir: Path, tmp: Path) -> None:
+    """Move ``tmp`` to ``out_dir``, the old ``out_dir`` (if any) moved aside first, then
+    removed."""
+    old = None
+    if out_dir.exists():
+        old = out_dir.resolve().parent / f".{out_dir.name}.old.{tmp.name}"
+        out_dir.rename(old)
+    tmp.rename(out_dir)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
