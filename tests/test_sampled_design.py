@@ -227,3 +227,36 @@ def test_bad_input_is_named():
         SampledDesign(coupling=0.5)
     with pytest.raises(SampledDesignError, match="elements"):
         SampledDesign(elements=frozenset({"gain_floor"}))
+
+
+@pytest.mark.parametrize("timing", [DELAY, HEBI], ids=["delay", "hebi"])
+def test_an_assembly_beyond_the_coupling_allowance_breaks_the_design_until_it_is_raised(timing):
+    """example-robot-data's double pendulum (no armature, light links) couples beyond the
+    default allowance: kappa_m(q) reaches 9.9 > kappa_bar = 5 at seeded q, and there the
+    whole linearised loop with g_hat at the floors is unstable (radius > 1; the bound is
+    sufficient, so every q with kappa_m <= kappa_bar stays stable); with kappa_bar = 10, above
+    every kappa_m measured, it is stable at every q (the closed-loop runs of the deployment
+    suite diverge at kappa_bar = 5 and track with coupling=10: docs/sampled_design.md)."""
+    from modarm.assembly.example_robots import load_example_robot
+
+    model = load_example_robot("double_pendulum").model
+    m = local_inertia(model)
+    qs = np.random.default_rng(5).uniform(-np.pi, np.pi, (40, model.nq))  # no joint limits
+    masses = [_mass(model, q) for q in qs]
+    kappa = np.array([coupling_number(mass, m) for mass in masses])
+
+    def radii(coupling):
+        opts = SampledDesign(coupling=coupling)
+        joints = design(PAPER, [JointDrive(float(mi), math.inf, timing) for mi in m], opts).joints
+        floors = np.array([j.g_floor for j in joints])
+        slope = joints[0].g_floor / joints[0].layer_c  # p_hat / phi at g_hat = g_min
+        kp = joints[0].kp + PAPER.p[0, 1] * slope
+        kd = joints[0].kd + PAPER.p[1, 1] * slope
+        g = [np.linalg.inv(mass) @ np.diag(1.0 / floors) for mass in masses]
+        return np.array([spectral_radius(timing, kp, kd, gi) for gi in g])
+
+    assert 9.5 < kappa.max() < 10.0
+    default = radii(SampledDesign().coupling)
+    assert np.any(default > 1.0)
+    assert np.all(kappa[default > 1.0] > SampledDesign().coupling)
+    assert np.all(radii(10.0) < 1.0)
