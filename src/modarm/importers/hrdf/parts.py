@@ -153,62 +153,83 @@ def build_module(el: Element) -> tuple[ModuleSpec, dict, dict]:
     """The module of one element and its connector names by HRDF port (inputs, outputs)."""
     name = module_name(el)
     if isinstance(el, Actuator):
-        a = el.type
-        shape = Geometry(
-            GeometryKind.CYLINDER, transform((0, 0, a.output_h / 2)), (0.03, a.output_h)
-        )
-        joint = JointSpec(
-            "joint",
-            JointType.CONTINUOUS,
-            "body",
-            "output",
-            transform((0.0, 0.0, a.output_h)),
-            effort=a.effort,
-            velocity=a.velocity,
-            damping=a.damping,
-            coulomb=a.friction,
-        )
-        conns, ins, outs = _connectors(el, "body", "output", np.eye(4))
-        spec = ModuleSpec(
-            name,
-            ModuleKind.JOINT,
-            f"HEBI {a.name} actuator ({a.effort:g} N.m, {a.velocity:g} rad/s)",
-            (_body(a.inertial, shape), LinkSpec("output")),
-            (joint,),
-            conns,
-            _COMMENT,
-        )
-        return spec, ins, outs
+        return _actuator_module(el, name)
     if isinstance(el, Bracket):
-        b = el.type
-        shape = Geometry(GeometryKind.SPHERE, transform(b.inertial.com), (0.02,))
-        conns, ins, outs = _connectors(el, "body", "body", transform(b.output_xyz, b.output_rpy))
-        spec = ModuleSpec(
-            name, ModuleKind.ADAPTER, f"HEBI {b.name} bracket", (_body(b.inertial, shape),),
-            (), conns, _COMMENT,
-        )  # fmt: skip
-        return spec, ins, outs
+        return _bracket_module(el, name)
     if isinstance(el, Link):
-        e, d = el.extension, cat.LINK_EDGE_TO_CENTER
-        tube = (
-            transform((e / 2, 0.0, d), (0.0, math.pi / 2, 0.0))
-            if el.input is cat.LinkEnd.RIGHT_ANGLE
-            else transform((0.0, 0.0, e / 2))
-        )
-        shape = Geometry(GeometryKind.CYLINDER, tube, (0.016, max(e - 0.0254, 0.001)))
-        xyz, rpy = cat.link_output(e, el.twist, el.input, el.output)
-        conns, ins, outs = _connectors(el, "body", "body", transform(xyz, rpy))
-        spec = ModuleSpec(
-            name,
-            ModuleKind.LINK,
-            f"HEBI X5 tube link, extension {e:g} m, twist {el.twist:g} rad, "
-            f"{el.input.value} input, {el.output.value} output",
-            (_body(cat.link_inertial(e), shape),),
-            (),
-            conns,
-            _COMMENT,
-        )
-        return spec, ins, outs
+        return _link_module(el, name)
+    return _body_module(el, name)
+
+
+def _actuator_module(el: Actuator, name: str) -> tuple[ModuleSpec, dict, dict]:
+    """An actuator: its housing, a continuous joint about +z at the output height, the
+    output link."""
+    a = el.type
+    shape = Geometry(GeometryKind.CYLINDER, transform((0, 0, a.output_h / 2)), (0.03, a.output_h))
+    joint = JointSpec(
+        "joint",
+        JointType.CONTINUOUS,
+        "body",
+        "output",
+        transform((0.0, 0.0, a.output_h)),
+        effort=a.effort,
+        velocity=a.velocity,
+        damping=a.damping,
+        coulomb=a.friction,
+    )
+    conns, ins, outs = _connectors(el, "body", "output", np.eye(4))
+    spec = ModuleSpec(
+        name,
+        ModuleKind.JOINT,
+        f"HEBI {a.name} actuator ({a.effort:g} N.m, {a.velocity:g} rad/s)",
+        (_body(a.inertial, shape), LinkSpec("output")),
+        (joint,),
+        conns,
+        _COMMENT,
+    )
+    return spec, ins, outs
+
+
+def _bracket_module(el: Bracket, name: str) -> tuple[ModuleSpec, dict, dict]:
+    """A bracket: one body, its output frame from the catalogue."""
+    b = el.type
+    shape = Geometry(GeometryKind.SPHERE, transform(b.inertial.com), (0.02,))
+    conns, ins, outs = _connectors(el, "body", "body", transform(b.output_xyz, b.output_rpy))
+    spec = ModuleSpec(
+        name, ModuleKind.ADAPTER, f"HEBI {b.name} bracket", (_body(b.inertial, shape),),
+        (), conns, _COMMENT,
+    )  # fmt: skip
+    return spec, ins, outs
+
+
+def _link_module(el: Link, name: str) -> tuple[ModuleSpec, dict, dict]:
+    """An X5 tube link: its tube by extension and input style, the output frame of
+    :func:`~modarm.importers.hrdf.catalogue.link_output`."""
+    e, d = el.extension, cat.LINK_EDGE_TO_CENTER
+    tube = (
+        transform((e / 2, 0.0, d), (0.0, math.pi / 2, 0.0))
+        if el.input is cat.LinkEnd.RIGHT_ANGLE
+        else transform((0.0, 0.0, e / 2))
+    )
+    shape = Geometry(GeometryKind.CYLINDER, tube, (0.016, max(e - 0.0254, 0.001)))
+    xyz, rpy = cat.link_output(e, el.twist, el.input, el.output)
+    conns, ins, outs = _connectors(el, "body", "body", transform(xyz, rpy))
+    spec = ModuleSpec(
+        name,
+        ModuleKind.LINK,
+        f"HEBI X5 tube link, extension {e:g} m, twist {el.twist:g} rad, "
+        f"{el.input.value} input, {el.output.value} output",
+        (_body(cat.link_inertial(e), shape),),
+        (),
+        conns,
+        _COMMENT,
+    )
+    return spec, ins, outs
+
+
+def _body_module(el: Body, name: str) -> tuple[ModuleSpec, dict, dict]:
+    """A rigid body (one body, its output frame) or the custom end effector (a tool: the
+    body, a fixed joint to the output frame and the tool-centre connector)."""
     out_pose = transform(el.output_xyz, el.output_rpy)
     if not el.end_effector:
         shape = Geometry(GeometryKind.SPHERE, transform(el.inertial.com), (0.01,))
