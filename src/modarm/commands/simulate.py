@@ -38,6 +38,20 @@ def add_duration_and_step(parser: argparse.ArgumentParser, step_help: str) -> No
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_robot_arguments(parser)  # file, --modules, --package-dir, --xacro-arg
+    _controller_options(parser)
+    _step_options(parser)
+    _reference_options(parser)
+    _loop_options(parser)
+    _law_options(parser)
+    parser.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    actuation_options.add_arguments(parser)  # --profile and its fields
+    parser.add_argument(
+        "-o", "--out", default="run", metavar="STEM", help="output stem (writes .npz and .json)"
+    )
+
+
+def _controller_options(parser: argparse.ArgumentParser) -> None:
+    """--controller, --gains, --param."""
     parser.add_argument(
         "--controller",
         default="fuzzy",
@@ -60,6 +74,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "values are per joint, e.g. --param kp=300,200 --param kd=40,30; "
         "ct: --param mass_scale=1.2 (its model's masses x 1.2)",
     )
+
+
+def _step_options(parser: argparse.ArgumentParser) -> None:
+    """--duration, --step, --integrator, --budget."""
     add_duration_and_step(
         parser,
         "integration step [s], or auto (the default): chosen from the robot's stability "
@@ -85,6 +103,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="S",
         help="warn before the run when its estimated wall time exceeds this [s]",
     )
+
+
+def _reference_options(parser: argparse.ArgumentParser) -> None:
+    """--trajectory, --task, --event, --allow-overload, --interpolation, --q0."""
     parser.add_argument(
         "--trajectory",
         type=trajectory_argument,
@@ -135,6 +157,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="initial joint positions q(0) [rad], one per joint (default: the reference's "
         "start, offset as the case defines)",
     )
+
+
+def _loop_options(parser: argparse.ArgumentParser) -> None:
+    """--mode, --control-period, --backend, --record-rate, --quiet."""
     parser.add_argument(
         "--mode",
         choices=_enum_names(ControlMode),
@@ -167,6 +193,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "-q", "--quiet", action="store_true", help="no progress bar (also off when not a terminal)"
     )
+
+
+def _law_options(parser: argparse.ArgumentParser) -> None:
+    """The fuzzy law's --robust, --k, --rho."""
     parser.add_argument(
         "--robust",
         action="store_true",
@@ -185,11 +215,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=float,
         default=None,
         help="attenuation level rho of eq. (30) (default: the paper's 0.05)",
-    )
-    parser.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
-    actuation_options.add_arguments(parser)  # --profile and its fields
-    parser.add_argument(
-        "-o", "--out", default="run", metavar="STEM", help="output stem (writes .npz and .json)"
     )
 
 
