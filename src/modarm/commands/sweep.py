@@ -30,6 +30,14 @@ EXAMPLES = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    _assembly_options(parser)
+    _engine_options(parser)
+    _run_options(parser)
+    _report_options(parser)
+
+
+def _assembly_options(parser: argparse.ArgumentParser) -> None:
+    """--inventory, --modules, --count, --enumerate, --seed: the generated assemblies."""
     parser.add_argument(
         "--inventory",
         metavar="INVENTORY",
@@ -46,6 +54,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="every valid assembly of a small inventory instead of --count",
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the assembly generator")
+
+
+def _engine_options(parser: argparse.ArgumentParser) -> None:
+    """--db, --scheduler, --connect-timeout, --workers."""
     parser.add_argument(
         "--db",
         default="results/sweep.sqlite",
@@ -65,6 +77,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="time to wait for --scheduler before giving up [s]",
     )
     parser.add_argument("--workers", type=int, default=2, help="local worker processes")
+
+
+def _run_options(parser: argparse.ArgumentParser) -> None:
+    """--duration, --dt, --settle, the controllers and --retry-failed: each run."""
     parser.add_argument(
         "--duration", type=float, default=10.0, metavar="T", help="simulated time per run [s]"
     )
@@ -109,6 +125,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--retry-failed", action="store_true", help="re-run runs recorded as failed"
     )
+
+
+def _report_options(parser: argparse.ArgumentParser) -> None:
+    """--report, --plot, --tolerance."""
     parser.add_argument(
         "--report",
         action="store_true",
