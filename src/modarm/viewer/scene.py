@@ -268,6 +268,45 @@ def joint_axis(model: pin.Model, joint_id: int) -> np.ndarray:
     return axis / np.linalg.norm(axis)
 
 
+def _draw_geometries(
+    vis: meshcat.Visualizer,
+    viz: MeshcatVisualizer,
+    model: pin.Model,
+    visual_model: pin.GeometryModel,
+    color: RGBA | None,
+    colors: Mapping[str, RGBA],
+    owner: Mapping[str, str],
+) -> tuple[list[str], dict[str, tuple[float, ...]]]:
+    """Draw every visual geometry, in ``color`` or its instance's colour (``colors`` by
+    the instance ``owner`` of its link; painted Collada meshes kept textured); their
+    viewer paths and drawn colours (RGBA) by geometry name.
+
+    Raises:
+        ViewerError: a geometry could not be drawn (meshcat's warning quoted).
+    """
+    geometry_paths, geometry_colors = [], {}
+    for go in visual_model.geometryObjects:
+        link = model.frames[go.parentFrame].name
+        rgba = color if color is not None else colors.get(owner.get(link, ""))
+        if rgba is not None:
+            go.meshColor = np.asarray(rgba, dtype=float)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            if rgba is not None and go.meshPath.lower().endswith(".dae"):
+                _draw_painted_collada(
+                    vis[viz.getViewerNodeName(go, pin.GeometryType.VISUAL)], go.meshPath, rgba
+                )
+            else:
+                viz.loadViewerGeometryObject(go, pin.GeometryType.VISUAL, rgba)
+        if caught:
+            raise ViewerError(
+                f"geometry '{go.name}' (link '{link}') could not be drawn: {caught[0].message}"
+            )
+        geometry_paths.append(viz.getViewerNodeName(go, pin.GeometryType.VISUAL))
+        geometry_colors[go.name] = tuple(float(x) for x in go.meshColor)
+    return geometry_paths, geometry_colors
+
+
 def draw_robot(
     vis: meshcat.Visualizer,
     robot,
@@ -307,26 +346,9 @@ def draw_robot(
         viz.initViewer(viewer=vis)
     viz.viewerRootNodeName = f"{ROOT}/{name}"
     viz.viewerVisualGroupName = f"{ROOT}/{name}/visuals"
-    geometry_paths, geometry_colors = [], {}
-    for go in visual_model.geometryObjects:
-        link = model.frames[go.parentFrame].name
-        rgba = color if color is not None else colors.get(owner.get(link, ""))
-        if rgba is not None:
-            go.meshColor = np.asarray(rgba, dtype=float)
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            if rgba is not None and go.meshPath.lower().endswith(".dae"):
-                _draw_painted_collada(
-                    vis[viz.getViewerNodeName(go, pin.GeometryType.VISUAL)], go.meshPath, rgba
-                )
-            else:
-                viz.loadViewerGeometryObject(go, pin.GeometryType.VISUAL, rgba)
-        if caught:
-            raise ViewerError(
-                f"geometry '{go.name}' (link '{link}') could not be drawn: {caught[0].message}"
-            )
-        geometry_paths.append(viz.getViewerNodeName(go, pin.GeometryType.VISUAL))
-        geometry_colors[go.name] = tuple(float(x) for x in go.meshColor)
+    geometry_paths, geometry_colors = _draw_geometries(
+        vis, viz, model, visual_model, color, colors, owner
+    )
     frame_paths: dict[int, str] = {}
     if options.frames:
         for fid in connector_frame_ids(model):
