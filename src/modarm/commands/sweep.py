@@ -106,13 +106,23 @@ def _run_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--baselines", action="store_true", help="also run the PD and computed-torque baselines"
     )
+    add_controller_options(parser, "run")
+    parser.add_argument(
+        "--retry-failed", action="store_true", help="re-run runs recorded as failed"
+    )
+
+
+def add_controller_options(parser: argparse.ArgumentParser, verb: str) -> None:
+    """``--controller NAME`` (repeatable) and ``--param NAME=VALUE``: controllers the command
+    also ``verb``s (the sweep runs them, the robustness study studies them), with the
+    parameters of their constructors."""
     parser.add_argument(
         "--controller",
         action="append",
         default=[],
         metavar="NAME",
-        help="also run this controller (repeatable): a built-in (pid, ...), an installed plugin "
-        "(entry-point group modarm.controllers), FILE.py:Class or module:Class",
+        help=f"also {verb} this controller (repeatable): a built-in (pid, ...), an installed "
+        "plugin (entry-point group modarm.controllers), FILE.py:Class or module:Class",
     )
     parser.add_argument(
         "--param",
@@ -121,9 +131,6 @@ def _run_options(parser: argparse.ArgumentParser) -> None:
         metavar="NAME=VALUE",
         help="a parameter of the --controller controllers' constructors (repeatable; "
         "comma-separated values are per joint)",
-    )
-    parser.add_argument(
-        "--retry-failed", action="store_true", help="re-run runs recorded as failed"
     )
 
 

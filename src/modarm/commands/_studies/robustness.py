@@ -19,6 +19,7 @@ import sys
 from modarm.actuation.errors import ActuationConfigError
 from modarm.actuation.profile import ProfileName, profile_names
 from modarm.commands._library import add_modules_option
+from modarm.commands.sweep import add_controller_options
 from modarm.studies.robustness import NOISES, PERIODS, StudySize, run_study
 from modarm.studies.robustness_report import write_study
 
@@ -90,22 +91,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--full", action="store_true", help="20 s runs, settling 5 s, sweeps on every assembly"
     )
-    parser.add_argument(
-        "--controller",
-        action="append",
-        default=[],
-        metavar="NAME",
-        help="also study this controller (repeatable): a built-in (pid, ...), an installed "
-        "plugin (entry-point group modarm.controllers), FILE.py:Class or module:Class",
-    )
-    parser.add_argument(
-        "--param",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="a parameter of the --controller controllers (repeatable; comma-separated "
-        "values are per joint)",
-    )
+    add_controller_options(parser, "study")
     parser.add_argument(
         "--db", metavar="FILE", help="SQLite results store (default: DIR/robustness.sqlite)"
     )
