@@ -18,6 +18,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from modarm.commands.sweep import add_dask_options
+
 NAME = "benchmark"
 HELP = "run a benchmark suite (assemblies x controllers x profiles x tasks) on Dask"
 EXAMPLES = (
@@ -28,19 +30,10 @@ EXAMPLES = (
 
 
 def add_engine_options(parser: argparse.ArgumentParser) -> None:
-    """The engine's options of :func:`run_prepared`: --scheduler, --workers,
-    --connect-timeout, --retry-failed (``modarm study deploy`` runs through it too)."""
-    parser.add_argument(
-        "--scheduler",
-        help="address of an existing Dask scheduler (default: a LocalCluster on this machine)",
-    )
-    parser.add_argument("--workers", type=int, default=2, help="local worker processes")
-    parser.add_argument(
-        "--connect-timeout",
-        type=float,
-        default=5.0,
-        help="seconds to wait for --scheduler before giving up (default 5)",
-    )
+    """The engine's options of :func:`run_prepared`: the Dask cluster's
+    (:func:`modarm.commands.sweep.add_dask_options`) and --retry-failed (``modarm study
+    deploy`` runs through it too)."""
+    add_dask_options(parser)
     parser.add_argument(
         "--retry-failed", action="store_true", help="re-run cells recorded as failed"
     )

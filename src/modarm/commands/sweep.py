@@ -56,14 +56,10 @@ def _assembly_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of the assembly generator")
 
 
-def _engine_options(parser: argparse.ArgumentParser) -> None:
-    """--db, --scheduler, --connect-timeout, --workers."""
-    parser.add_argument(
-        "--db",
-        default="results/sweep.sqlite",
-        metavar="FILE.sqlite",
-        help="SQLite results file (runs already in it are skipped)",
-    )
+def add_dask_options(parser: argparse.ArgumentParser) -> None:
+    """--scheduler, --connect-timeout, --workers: the Dask cluster of
+    :func:`modarm.sweep.engine.connect` (modarm sweep, modarm benchmark, modarm study deploy).
+    """
     parser.add_argument(
         "--scheduler",
         metavar="ADDRESS",
@@ -77,6 +73,17 @@ def _engine_options(parser: argparse.ArgumentParser) -> None:
         help="time to wait for --scheduler before giving up [s]",
     )
     parser.add_argument("--workers", type=int, default=2, help="local worker processes")
+
+
+def _engine_options(parser: argparse.ArgumentParser) -> None:
+    """--db, --scheduler, --connect-timeout, --workers."""
+    parser.add_argument(
+        "--db",
+        default="results/sweep.sqlite",
+        metavar="FILE.sqlite",
+        help="SQLite results file (runs already in it are skipped)",
+    )
+    add_dask_options(parser)
 
 
 def _run_options(parser: argparse.ArgumentParser) -> None:
