@@ -89,6 +89,37 @@ def read_cobra_assembly(
     if "connections" in data and "moduleOrder" not in data:
         data = rd.mapping(data["connections"], "connections")
     rec = rd.mapping(data, "assembly record", ("moduleOrder", "moduleConnection", "baseConnection"))
+    order = _module_order(rd, rec, cset)
+    names = instance_names(order)
+    b_idx, b_con = _base_connection(rd, rec, cset, order)
+    poses = rec.get("basePose", [np.eye(4).tolist()])
+    poses = rd.items(poses, "basePose")
+    if len(poses) != 1:
+        raise rd.fail("must hold one 4x4 pose", "basePose")
+    base = rd.pose(poses[0], "basePose[0]")
+    rows = _connections(rd, rec, cset, order, names)
+    _check_used_once(rd, rows, b_idx, b_con, names)
+    instances = _walk(rd, rows, cset, order, names, b_idx, b_con)
+    return AssemblySpec(
+        name=rd.name(name or path.stem, "assembly name (the record's file stem)"),
+        instances=tuple(instances),
+        gravity=TIMOR_GRAVITY,
+        base=Pose(
+            xyz=tuple(float(v) + 0.0 for v in base[:3, 3]),
+            rpy=tuple(float(v) + 0.0 for v in matrix_to_rpy(base[:3, :3])),
+        ),
+        description=f"imported from the Timor assembly record {path.name} "
+        f"(modules {', '.join(order)})",
+        source=str(path),
+    )
+
+
+_End = tuple[int, CobraConnector]
+"""One end of a connection: (instance index, its connector)."""
+
+
+def _module_order(rd: Reader, rec: dict, cset: CobraSet) -> list[str]:
+    """``moduleOrder``: the module ID of each instance, each one of ``cset``, not empty."""
     known = sorted(cset.connectors)
     order = []
     for k, mod in enumerate(rd.items(rec["moduleOrder"], "moduleOrder")):
@@ -98,8 +129,12 @@ def read_cobra_assembly(
         order.append(mod)
     if not order:
         raise rd.fail("is empty", "moduleOrder")
-    names = instance_names(order)
+    return order
 
+
+def _base_connection(rd: Reader, rec: dict, cset: CobraSet, order: list[str]) -> _End:
+    """``baseConnection``: the one instance and connector mounted on the base, a connector
+    on the module's root body."""
     bases = rd.items(rec["baseConnection"], "baseConnection")
     if len(bases) != 1 or not isinstance(bases[0], list) or len(bases[0]) < 2:
         raise rd.fail("must be one row [module index, connector, base index]", "baseConnection")
@@ -112,12 +147,14 @@ def read_cobra_assembly(
             "baseConnection[0]",
             allowed=_entry_connectors(cset, order[b_idx]),
         )
-    poses = rec.get("basePose", [np.eye(4).tolist()])
-    poses = rd.items(poses, "basePose")
-    if len(poses) != 1:
-        raise rd.fail("must hold one 4x4 pose", "basePose")
-    base = rd.pose(poses[0], "basePose[0]")
+    return b_idx, b_con
 
+
+def _connections(
+    rd: Reader, rec: dict, cset: CobraSet, order: list[str], names: list[str]
+) -> list[tuple[str, _End, _End]]:
+    """``moduleConnection``: (where, one end, the other) of each row, the two connectors
+    checked to mate."""
     rows = []
     for k, row in enumerate(rd.items(rec["moduleConnection"], "moduleConnection")):
         w = f"moduleConnection[{k}]"
@@ -134,7 +171,17 @@ def read_cobra_assembly(
                 allowed=["equal type and size, genders m-f or h-h"],
             )
         rows.append((w, a, b))
+    return rows
 
+
+def _check_used_once(
+    rd: Reader,
+    rows: list[tuple[str, _End, _End]],
+    b_idx: int,
+    b_con: CobraConnector,
+    names: list[str],
+) -> None:
+    """No connector appears twice among the base connection and the rows."""
     used = {(b_idx, b_con.name): "baseConnection[0]"}
     for w, a, b in rows:
         for end in (a, b):
@@ -147,6 +194,19 @@ def read_cobra_assembly(
                 )
             used[key] = w
 
+
+def _walk(
+    rd: Reader,
+    rows: list[tuple[str, _End, _End]],
+    cset: CobraSet,
+    order: list[str],
+    names: list[str],
+    b_idx: int,
+    b_con: CobraConnector,
+) -> list[InstanceSpec]:
+    """The instances breadth first from the base instance ``b_idx``, each entered through
+    the connector that mates its parent (on its root body); the rows must make a tree that
+    reaches every instance."""
     instances: dict[int, InstanceSpec] = {
         b_idx: InstanceSpec(name=names[b_idx], module=order[b_idx], connector=b_con.name)
     }
@@ -180,16 +240,4 @@ def read_cobra_assembly(
     missing = [names[i] for i in range(len(order)) if i not in instances]
     if missing:
         raise rd.fail(f"instance(s) {missing} are not connected to the base", "moduleConnection")
-    walk = list(instances.values())
-    return AssemblySpec(
-        name=rd.name(name or path.stem, "assembly name (the record's file stem)"),
-        instances=tuple(walk),
-        gravity=TIMOR_GRAVITY,
-        base=Pose(
-            xyz=tuple(float(v) + 0.0 for v in base[:3, 3]),
-            rpy=tuple(float(v) + 0.0 for v in matrix_to_rpy(base[:3, :3])),
-        ),
-        description=f"imported from the Timor assembly record {path.name} "
-        f"(modules {', '.join(order)})",
-        source=str(path),
-    )
+    return list(instances.values())
