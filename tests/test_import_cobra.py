@@ -336,6 +336,19 @@ def test_bad_assembly_record(tmp_path, record, words, capsys):
     assert not out.exists()
 
 
+@pytest.mark.parametrize("cid", [["J2_distal"], {"id": "J2_distal"}, 2])
+def test_a_connector_id_that_is_no_text_is_named(tmp_path, cid):
+    """A connector given as a list, a mapping or a number is an unknown connector, named
+    with the row and the module's connectors (not a TypeError)."""
+    cset = read_cobra_set(_write(tmp_path, _geo_json()))
+    rec = _write(tmp_path, _record(moduleConnection=[[1, cid, 0, "base2robot"]]), "r.json")
+    with pytest.raises(ImportFormatError) as exc:
+        read_cobra_assembly(rec, cset)
+    msg = str(exc.value)
+    assert "moduleConnection[0]" in msg and "module 'J2' (index 1) has no connector" in msg
+    assert "J2_distal" in msg
+
+
 def test_size_mismatch_does_not_mate(tmp_path):
     data = _bad_geo(lambda d: _module(d, "J2")["bodies"][1]["connectors"][0].update(size=[0.1]))
     cset = read_cobra_set(_write(tmp_path, data))

@@ -56,7 +56,7 @@ def _connector(
     if isinstance(i, bool) or not isinstance(i, int) or not 0 <= i < len(order):
         raise rd.fail(f"module index {i!r} is not in moduleOrder", where, allowed=range(len(order)))
     cons = cset.connectors[order[i]]
-    if cid not in cons:
+    if not isinstance(cid, str) or cid not in cons:
         raise rd.fail(
             f"module '{order[i]}' (index {i}) has no connector {cid!r}", where, allowed=cons
         )
