@@ -15,7 +15,7 @@ import numpy as np
 
 from modarm.decomposition import Decomposition, LocalSplit
 from modarm.errors import VerificationError
-from modarm.hinf.constants import law_constants
+from modarm.hinf.constants import LawConstants, law_constants
 from modarm.hinf.disturbance import (
     FIT_STRIDE,
     THETA_STRIDE,
@@ -124,6 +124,54 @@ class HinfReport:
         }
 
 
+def _split_report(
+    result: SimulationResult,
+    controller: object,
+    const: LawConstants,
+    theta: object,
+    w: np.ndarray,
+    eqe: np.ndarray,
+    e_norm: np.ndarray,
+    iz: np.ndarray,
+    lam: float,
+    rho: float,
+    starts: Sequence[float],
+) -> SplitReport:
+    """The report of one decomposition: its approximation error w (N, n), eq. (44) on each
+    window [t0, T] (``starts``), eq. (43)'s residual set, the L2 norms of w.
+
+    Args:
+        const: the law's constants (per-joint rho when ``const.uniform_rho`` is None).
+        theta: the optimal parameters of this decomposition.
+        eqe: e'Qe at the record times (N,). e_norm: |(e, ed)| (N,).
+        iz: the record index of each controller-state record time.
+        lam: lambda_min(Q). rho: the (largest) attenuation level.
+    """
+    t = result.t
+    k_half = int(np.argmin(np.abs(t - t[-1] / 2.0)))
+    w2 = (w**2).sum(axis=1)
+    c_w2 = cumulative_trapezoid(w2, t)
+    if const.uniform_rho is None:  # per-joint levels: sum_i rho_i^2 w_i^2
+        rw2 = (w**2 * const.rho**2).sum(axis=1)
+        residual = (e_norm <= np.sqrt(rw2) / np.sqrt(lam)).astype(float)  # (43)
+    else:
+        rw2 = None
+        residual = (e_norm <= rho * np.sqrt(w2) / np.sqrt(lam)).astype(float)  # (43)
+    v = lyapunov_parts(controller, theta, result.e[iz], result.ed[iz], result.z)
+    windows = tuple(
+        window_terms(t, eqe, w2, residual, result.t_z, v, rho, t0, rw2) for t0 in starts
+    )
+    return SplitReport(
+        theta,
+        windows,
+        w_l2_norms(t, w2, CHECK_TIMES),
+        np.sqrt((w**2).mean(axis=0)),
+        (float(np.sqrt(c_w2[k_half])), float(np.sqrt(c_w2[-1]))),
+        float(w2[k_half:].mean()),
+        half_rate_difference(t, w2),
+    )
+
+
 def hinf_check(
     result: SimulationResult,
     controller: object,
@@ -171,32 +219,9 @@ def hinf_check(
         result, controller, list(zip(decompositions, thetas, strict=True))
     )
     starts = [t0 for t0 in window_starts if t0 < t[-1] - 1e-12]
-    k_half = int(np.argmin(np.abs(t - t[-1] / 2.0)))
-    reports = []
-    for th, err in zip(thetas, errors, strict=True):
-        w = err.w
-        w2 = (w**2).sum(axis=1)
-        c_w2 = cumulative_trapezoid(w2, t)
-        if rho_all is None:  # per-joint levels: sum_i rho_i^2 w_i^2
-            rw2 = (w**2 * const.rho**2).sum(axis=1)
-            residual = (e_norm <= np.sqrt(rw2) / np.sqrt(lam)).astype(float)  # (43)
-        else:
-            rw2 = None
-            residual = (e_norm <= rho * np.sqrt(w2) / np.sqrt(lam)).astype(float)  # (43)
-        v = lyapunov_parts(controller, th, result.e[iz], result.ed[iz], result.z)
-        windows = tuple(
-            window_terms(t, eqe, w2, residual, result.t_z, v, rho, t0, rw2) for t0 in starts
-        )
-        reports.append(
-            SplitReport(
-                th,
-                windows,
-                w_l2_norms(t, w2, CHECK_TIMES),
-                np.sqrt((w**2).mean(axis=0)),
-                (float(np.sqrt(c_w2[k_half])), float(np.sqrt(c_w2[-1]))),
-                float(w2[k_half:].mean()),
-                half_rate_difference(t, w2),
-            )
-        )
+    reports = [
+        _split_report(result, controller, const, th, err.w, eqe, e_norm, iz, lam, rho, starts)
+        for th, err in zip(thetas, errors, strict=True)
+    ]
     step = float(np.median(np.diff(t)))
     return HinfReport(tuple(reports), step, half_rate_difference(t, eqe), rho, lam)
