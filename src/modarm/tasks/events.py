@@ -260,6 +260,21 @@ def parse_event(text: str) -> Event:
     except ValueError:
         valid = ", ".join(sorted(k.value for k in EventKind))
         raise EventError(f"unknown kind '{head}'; valid: {valid}", event=text) from None
+    fields = _event_fields(kind, rest, text)
+    try:
+        return _event(kind, fields, text)
+    except ValueError as err:
+        raise EventError(f"a value is not a number ({err})", event=text) from None
+
+
+def _event_fields(kind: EventKind, rest: str, text: str) -> dict[str, str]:
+    """The ``k=v`` fields of ``rest`` (a vector's further values after commas, ``force=1,2,3``,
+    joined as ``1:2:3``), checked to be fields of ``kind``, with ``t``, and a vector not given
+    both whole and by component.
+
+    Raises:
+        EventError: it is not so (naming the event ``text``).
+    """
     fields: dict[str, str] = {}
     key = None
     for item in filter(None, (s.strip() for s in rest.split(","))):
@@ -280,51 +295,57 @@ def parse_event(text: str) -> Event:
     for name, parts in (("force", ("fx", "fy", "fz")), ("torque", ("tx", "ty", "tz"))):
         if name in fields and any(p in fields for p in parts):
             raise EventError(f"give {name}= or {', '.join(parts)}, not both", event=text)
+    return fields
+
+
+def _event(kind: EventKind, fields: dict[str, str], text: str) -> Event:
+    """The event of ``kind`` from its text ``fields``.
+
+    Raises:
+        EventError: a field the kind needs is missing; ValueError: a value is no number.
+    """
 
     def vec(key: str) -> list[str]:
         return fields[key].split(":")
 
-    try:
-        if kind is EventKind.PAYLOAD:
-            if "mass" not in fields:
-                raise EventError("needs mass=<kg>", event=text)
-            return PayloadEvent(
-                float(fields["t"]),
-                float(fields["mass"]),
-                tuple(map(float, vec("com"))) if "com" in fields else (0.0, 0.0, 0.0),
-                tuple(map(float, vec("inertia"))) if "inertia" in fields else (0.0, 0.0, 0.0),
-                fields.get("frame"),
-            )
-        if kind is EventKind.WRENCH:
-            if "duration" not in fields:
-                raise EventError("needs duration=<s>", event=text)
-            f = (
-                tuple(map(float, vec("force")))
-                if "force" in fields
-                else tuple(float(fields.get(k, 0.0)) for k in ("fx", "fy", "fz"))
-            )
-            m = (
-                tuple(map(float, vec("torque")))
-                if "torque" in fields
-                else tuple(float(fields.get(k, 0.0)) for k in ("tx", "ty", "tz"))
-            )
-            return WrenchEvent(
-                float(fields["t"]),
-                float(fields["duration"]),
-                f,
-                m,
-                fields.get("frame"),
-                fields.get("link"),
-                fields.get("axes", WrenchAxes.WORLD.value).lower(),
-            )
-        return FrictionEvent(
+    if kind is EventKind.PAYLOAD:
+        if "mass" not in fields:
+            raise EventError("needs mass=<kg>", event=text)
+        return PayloadEvent(
             float(fields["t"]),
-            fields.get("joint"),
-            float(fields["damping"]) if "damping" in fields else None,
-            float(fields["coulomb"]) if "coulomb" in fields else None,
+            float(fields["mass"]),
+            tuple(map(float, vec("com"))) if "com" in fields else (0.0, 0.0, 0.0),
+            tuple(map(float, vec("inertia"))) if "inertia" in fields else (0.0, 0.0, 0.0),
+            fields.get("frame"),
         )
-    except ValueError as err:
-        raise EventError(f"a value is not a number ({err})", event=text) from None
+    if kind is EventKind.WRENCH:
+        if "duration" not in fields:
+            raise EventError("needs duration=<s>", event=text)
+        f = (
+            tuple(map(float, vec("force")))
+            if "force" in fields
+            else tuple(float(fields.get(k, 0.0)) for k in ("fx", "fy", "fz"))
+        )
+        m = (
+            tuple(map(float, vec("torque")))
+            if "torque" in fields
+            else tuple(float(fields.get(k, 0.0)) for k in ("tx", "ty", "tz"))
+        )
+        return WrenchEvent(
+            float(fields["t"]),
+            float(fields["duration"]),
+            f,
+            m,
+            fields.get("frame"),
+            fields.get("link"),
+            fields.get("axes", WrenchAxes.WORLD.value).lower(),
+        )
+    return FrictionEvent(
+        float(fields["t"]),
+        fields.get("joint"),
+        float(fields["damping"]) if "damping" in fields else None,
+        float(fields["coulomb"]) if "coulomb" in fields else None,
+    )
 
 
 def payload_inertia(model: pin.Model, event: PayloadEvent, frame: str) -> tuple[int, pin.Inertia]:
