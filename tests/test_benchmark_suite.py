@@ -136,6 +136,7 @@ def test_every_problem_is_listed_at_once(tmp_path):
         ("suite: x\nassemblies: [{family: default}]\n", "assemblies[0]"),
         ("suite: x\nassemblies: [paper_a]\ncontrollers: [fuzzy, fuzzy]\n", "controllers[1]"),
         ("suite: x\nassemblies: [paper_a]\nrank: speed\n", "rank"),
+        ("suite: x\nassemblies: [paper_a]\nmeasures: [l2_gain, speed]\n", "measures[1]"),
         ("suite: x\nassemblies: [paper_a]\noptions: {integrator: euler}\n", "options.integrator"),
         ("suite: x\nassemblies: [paper_a]\noptions: {backend: gpu}\n", "options.backend"),
         ("suite: x\nassemblies: [paper_a]\ncontrollers: [{name: c}]\n", "controllers[0]"),

@@ -72,6 +72,7 @@ class Cell:
         options: the run's complete options (``modarm simulate``'s).
         key: the run's identity (module docstring). plan_key: what its step plan depends on.
         identity: the canonical JSON the key hashes (besides the robot).
+        measures: the suite's extra measures (:mod:`modarm.benchmark.measures`).
     """
 
     assembly: str
@@ -83,6 +84,7 @@ class Cell:
     plan_key: str = field(default="", compare=False, repr=False)
     identity: str = field(default="", compare=False, repr=False)
     event_specs: tuple[str, ...] = field(default=(), compare=False, repr=False)
+    measures: tuple[str, ...] = field(default=(), compare=False, repr=False)
 
     @property
     def label(self) -> str:
@@ -269,11 +271,14 @@ def make_cell(
     profile: SuiteProfile,
     task: SuiteTask,
     base: dict,
+    measures: tuple[str, ...] = (),
 ) -> Cell:
-    """The cell of one combination, with its key and plan key."""
+    """The cell of one combination, with its key and plan key (``measures``: the suite's,
+    part of the key when there are any)."""
     fields = {**base, **dict(task.options), **dict(controller.options), "profile": profile.profile}
     options = RunOptions(**fields)
-    ident = canonical(run_identity(options))
+    extra = {"measures": list(measures)} if measures else {}
+    ident = canonical(run_identity(options) | extra)
     robot = digest(assembly.identity)
     return Cell(
         assembly.name,
@@ -285,6 +290,7 @@ def make_cell(
         plan_key=digest(robot, canonical(plan_identity(options))),
         identity=ident,
         event_specs=task.entry.events,
+        measures=tuple(measures),
     )
 
 
@@ -318,7 +324,7 @@ def expand_cells(
                 allowed=", ".join(p.name for p in profiles),
             )
     return [
-        make_cell(a, c, p, t, base)
+        make_cell(a, c, p, t, base, suite.measures)
         for a in assemblies
         for t in tasks
         if t.applies_to(a.name)

@@ -35,6 +35,7 @@ Format (every key but ``suite`` and ``assemblies`` optional)::
       - {name: payload, events: ["payload:t=5,mass=0.5"], assemblies: ["paper_*"]}
     options: {step: auto, integrator: auto, seed: 0, backend: fast, max_error: 6.283}
     rank: max_abs_e                 # the metric the report ranks controllers by
+    measures: [l2_gain]             # more per-cell measures (modarm.benchmark.measures)
 
 Errors are :class:`~modarm.errors.SuiteError` with the entry (``controllers[2].grid``) and
 its line; a check of a whole suite collects every problem it finds.
@@ -69,6 +70,7 @@ TOP_KEYS = (
     "tasks",
     "options",
     "rank",
+    "measures",
 )
 ASSEMBLY_KEYS = (
     "file",
@@ -233,6 +235,7 @@ class Suite:
         modules: module folders (absolute) searched before an assembly file's own.
         assemblies, controllers, profiles, tasks: the entries, in the file's order.
         options: the shared settings. rank: the metric that ranks controllers.
+        measures: the names of :class:`~modarm.benchmark.measures.Measure` each cell adds.
         source: the suite file (None for a suite made in code). base_dir: where its
             relative paths start.
         document: the parsed file (for the line of an entry in later errors).
@@ -249,6 +252,7 @@ class Suite:
     modules: tuple[str, ...] = ()
     options: SuiteOptions = SuiteOptions()
     rank: str = "max_abs_e"
+    measures: tuple[str, ...] = ()
     source: str | None = None
     base_dir: Path = Path(".")
     document: Document | None = field(default=None, compare=False, repr=False)
@@ -507,6 +511,21 @@ def _options(r: _Reader, value: object) -> SuiteOptions:
     )
 
 
+def _measures(r: _Reader, value: object) -> tuple[str, ...]:
+    from modarm.benchmark.measures import Measure
+
+    names = [m.value for m in Measure]
+    out = []
+    for i, m in enumerate(r.items(value, "measures")):
+        if not r.text(m, f"measures[{i}]"):
+            continue
+        if m not in names:
+            r.problem(f"measures[{i}]", f"unknown measure '{m}'", allowed=", ".join(names))
+        elif m not in out:
+            out.append(m)
+    return tuple(out)
+
+
 def _unique(r: _Reader, entries: list, what: str) -> None:
     seen: dict[str, str] = {}
     for e in entries:
@@ -557,6 +576,7 @@ def parse_suite(document: Document, *, base_dir: str | Path = ".") -> Suite:
         _unique(r, es, what)
     options = _options(r, top.get("options"))
     rank = r.text(top.get("rank", "max_abs_e"), "rank") or "max_abs_e"
+    measures = _measures(r, top.get("measures"))
     desc = top.get("description", "")
     if not isinstance(desc, str):
         r.problem("description", f"expected a text, got {desc!r}")
@@ -575,6 +595,7 @@ def parse_suite(document: Document, *, base_dir: str | Path = ".") -> Suite:
         modules=modules,
         options=options,
         rank=rank,
+        measures=measures,
         source=document.source,
         base_dir=base,
         document=document,

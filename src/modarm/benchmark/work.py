@@ -4,7 +4,8 @@ Both compose the run with :func:`modarm.sim.composition.compose_run`, the compos
 ``modarm simulate`` (the engine writes none of its own): :func:`plan_task` composes it
 with the step planner and checks every cell of that plan with it (:func:`check_cell`),
 returning the plan and the cells that cannot run; :func:`run_task` composes the cell with
-that plan, runs it and measures it (:func:`modarm.benchmark.metrics.cell_metrics`).
+that plan, runs it and measures it (:func:`modarm.benchmark.metrics.cell_metrics`, and
+the suite's measures, :mod:`modarm.benchmark.measures`).
 Neither raises for a problem of the run itself: it is the task's result
 (:class:`TaskOutcome` with its error), so a bad cell never stops a suite.
 """
@@ -158,6 +159,10 @@ def run_task(digest: str, cell: Cell, plan) -> TaskOutcome:
         metrics["integrator"] = composed.plan.integrator.value
         metrics["plan_warnings"] = list(composed.plan.warnings)
         metrics["controller_label"] = composed.choice.label
+        if cell.measures:
+            from modarm.benchmark.measures import measure
+
+            metrics |= measure(cell.measures, composed, res, err)
         t["measure"] = time.perf_counter() - w
     except Exception as err:  # noqa: BLE001 - the task's result, see the module docstring
         t["cpu"] = time.process_time() - c0

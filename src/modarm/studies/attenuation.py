@@ -1,15 +1,18 @@
 """rho as an attenuation level: the measured L2 gain from w to e against rho.
 
 For each paper configuration and rho in :data:`ATTENUATION_LEVELS` (r = 2 rho^2,
-everything else the paper's) the fuzzy controller is run (:func:`modarm.hinf.run.check_config`),
-w is evaluated with theta* of eq. (16)-(18) on the AVERAGE split, and the gain
+everything else the paper's) the fuzzy controller is run as a cell of a benchmark suite
+(:func:`attenuation_suite`, one per rho: its step, as :func:`modarm.hinf.run.check_config`
+sets it, is the suite's) on the engine (:mod:`modarm.benchmark`, one results store,
+resumable), and the cell's ``l2_gain`` measure (:mod:`modarm.benchmark.measures`) is w
+evaluated with theta* of eq. (16)-(18) on the AVERAGE split and the gain
 
     gamma[t0, T] = |e|_Q / |w| = sqrt(int_t0^T e^T Q e dt / int_t0^T |w|^2 dt)
 
-is reported for each window start t0 (:data:`modarm.hinf.WINDOW_STARTS`). Eq. (44)
-bounds gamma by rho when V(t0) <= V(T) (zero initial conditions in the classical
-H-infinity statement); the scaling exponent a of gamma ~ rho^a is the least-squares slope
-of log gamma against log rho.
+for each window start t0 (:data:`modarm.hinf.WINDOW_STARTS`). Eq. (44) bounds gamma by
+rho when V(t0) <= V(T) (zero initial conditions in the classical H-infinity statement);
+the scaling exponent a of gamma ~ rho^a is the least-squares slope of log gamma against
+log rho.
 """
 
 from __future__ import annotations
@@ -21,11 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from modarm.control import ControllerParams
-from modarm.decomposition import Decomposition, LocalSplit
-from modarm.hinf.report import hinf_check
-from modarm.hinf.run import check_config
+from modarm.decomposition import LocalSplit
 from modarm.sim import DEFAULT_STEP, Backend
-from modarm.sim.experiments import COMPARISON, build_controller, paper_case, run_case
 
 ATTENUATION_LEVELS = (0.02, 0.05, 0.1, 0.2)
 """rho values of the study (the paper's is 0.05)."""
@@ -96,34 +96,116 @@ class AttenuationPoint:
         }
 
 
-def gain_windows(report) -> tuple[GainWindow, ...]:
-    """The gains of a :class:`~modarm.hinf.HinfReport` (its :data:`GAIN_SPLIT` part)."""
-    return tuple(
-        GainWindow(w.t0, w.t_end, w.e_norm, w.w_norm, w.gain, w.holds, w.inside_residual_set)
-        for w in report.split(GAIN_SPLIT).windows
-    )
-
-
-def run_point(
-    config: str,
+def attenuation_suite(
+    configs: tuple[str, ...],
     rho: float,
     duration: float,
     backend: Backend = Backend.FAST,
     base_step: float = DEFAULT_STEP,
-) -> AttenuationPoint:
-    """Run the fuzzy controller with attenuation level ``rho`` on ``config`` and measure."""
-    case = paper_case(config)
-    params = ControllerParams(rho=rho)
-    cfg = check_config(params, duration, backend, base_step)
-    ctrl = build_controller(COMPARISON[0], case, params)
-    res, error = run_case(case, COMPARISON[0], cfg, params, controller=ctrl)
-    if error is not None:
-        return AttenuationPoint(config, rho, params.r, cfg.step, f"diverged: {error}", (), None)
-    rep = hinf_check(res, ctrl, [Decomposition.from_plant(case.robot.plant, GAIN_SPLIT)])
-    m = res.metrics()["max_abs_e"]
-    return AttenuationPoint(
-        config, rho, params.r, cfg.step, "ok", gain_windows(rep), None if m is None else tuple(m)
+):
+    """The suite of one rho: ``configs`` (paper configurations) x the fuzzy controller with
+    ``rho`` (``fuzzy[rho=RHO]``) on the ideal profile and the default task (the paper's
+    reference), RK4 at the step of :func:`modarm.hinf.run.check_config` (``base_step`` / k,
+    k = :func:`~modarm.hinf.run.steps_per_record`), recorded every ``base_step``, with
+    the ``l2_gain`` measure."""
+    from modarm.benchmark.suite import (
+        AssemblyEntry,
+        ControllerEntry,
+        ProfileEntry,
+        Suite,
+        SuiteOptions,
+        TaskEntry,
     )
+    from modarm.hinf.run import steps_per_record
+
+    k = steps_per_record(ControllerParams(rho=rho))
+    return Suite(
+        name="attenuation",
+        assemblies=tuple(AssemblyEntry(c, f"assemblies[{i}]") for i, c in enumerate(configs)),
+        controllers=(
+            ControllerEntry(
+                f"fuzzy[rho={rho:g}]", "fuzzy", "controllers[0]", params=(("rho", rho),)
+            ),
+        ),
+        profiles=(ProfileEntry("ideal", "ideal", "profiles[0]"),),
+        tasks=(TaskEntry("default", "tasks[0]"),),
+        duration=duration,
+        description="the attenuation study (modarm study attenuation)",
+        options=SuiteOptions(
+            step=base_step / k,
+            integrator="rk4",
+            backend=backend.value,
+            record_rate=1.0 / base_step,
+        ),
+        measures=("l2_gain",),
+    )
+
+
+def point_of(config: str, rho: float, row) -> AttenuationPoint:
+    """The :class:`AttenuationPoint` of a stored cell (``row``, a
+    :class:`~modarm.benchmark.store.RunRow`; None: not run)."""
+    r = ControllerParams(rho=rho).r
+    m = (row.metrics if row is not None else None) or {}
+    step = m.get("step") or float("nan")
+    if row is None or row.status.value != "done":
+        why = "not run" if row is None else f"failed: {(row.error or '').splitlines()[0]}"
+        return AttenuationPoint(config, rho, r, step, why, (), None)
+    if m.get("diverged"):
+        return AttenuationPoint(config, rho, r, step, f"diverged: {m.get('divergence')}", (), None)
+    windows = tuple(
+        GainWindow(
+            w["t0"],
+            w["T"],
+            w["e_norm_Q"],
+            w["w_norm"],
+            w["gain"],
+            w["eq44_holds"],
+            w["inside_residual_set"],
+        )
+        for w in m.get("l2_gain") or ()
+    )
+    e = m.get("max_abs_e_joint")
+    return AttenuationPoint(config, rho, r, step, "ok", windows, None if e is None else tuple(e))
+
+
+def run_study(
+    configs: tuple[str, ...],
+    rhos: tuple[float, ...],
+    duration: float,
+    db: str | Path,
+    *,
+    backend: Backend = Backend.FAST,
+    base_step: float = DEFAULT_STEP,
+    scheduler: str | None = None,
+    workers: int = 2,
+    announce=None,
+) -> list[AttenuationPoint]:
+    """Every (configuration, rho) point, run by the engine into the store ``db`` (points
+    already stored are read, not run again), in the order configuration, then rho."""
+    import dataclasses
+
+    from modarm.benchmark.engine import connect, run_suite
+    from modarm.benchmark.prepare import prepare_suite
+    from modarm.benchmark.store import ResultStore
+
+    prepared = {
+        rho: prepare_suite(attenuation_suite(tuple(configs), rho, duration, backend, base_step))
+        for rho in rhos
+    }
+    # one engine call for every rho: the suites differ only in their controller and step
+    # (the same name, assemblies and context), so their cells run side by side
+    first = next(iter(prepared.values()))
+    union = dataclasses.replace(first, cells=tuple(c for p in prepared.values() for c in p.cells))
+    with connect(scheduler, workers=workers) as client, ResultStore(db) as store:
+        run_suite(union, store, client)
+        rows = {r.key: r for r in store.rows(c.key for c in union.cells)}
+    cells = {}
+    for rho, prep in prepared.items():
+        for c in prep.cells:
+            p = cells[(c.assembly, rho)] = point_of(c.assembly, rho, rows.get(c.key))
+            if announce is not None:
+                announce(f"{c.assembly} rho = {rho:g}: {p.status} (h = {p.step:.3g} s)")
+    return [cells[(c, rho)] for c in configs for rho in rhos]
 
 
 def scaling_exponent(rhos: list[float], gains: list[float]) -> float | None:

@@ -1,7 +1,9 @@
 """``modarm study attenuation``: the measured L2 gain from w to e against rho.
 
 For each configuration and rho (r = 2 rho^2, everything else the paper's) a 20 s run of the
-fuzzy controller (step scaled with r, :func:`modarm.hinf.run.check_config`), then
+fuzzy controller (step scaled with r, :func:`modarm.hinf.run.check_config`), each a cell
+of a benchmark suite run by the engine (:func:`modarm.studies.attenuation.run_study`; the
+store ``DIR/attenuation.sqlite``, so the same command again resumes), then
 :func:`modarm.studies.attenuation.write_study`: ``DIR/attenuation.json`` (one entry per
 configuration and rho with the gain and both norms on [0, T], [5, T], [10, T]),
 ``DIR/attenuation.md`` (the table) and ``DIR/fig_attenuation.png``.
@@ -15,8 +17,7 @@ from pathlib import Path
 from modarm.commands.reproduce import add_configs_option
 from modarm.errors import ControllerConfigError, SimulationError
 from modarm.sim import DEFAULT_STEP, Backend
-from modarm.studies.attenuation import ATTENUATION_LEVELS, run_point, table_markdown, write_study
-from modarm.util.parallel import call_task, map_tasks
+from modarm.studies.attenuation import ATTENUATION_LEVELS, run_study, table_markdown, write_study
 
 NAME = "attenuation"
 HELP = "rho as attenuation level: measured L2 gain from w to e for rho in 0.02 .. 0.2"
@@ -51,12 +52,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="fast",
         help="fast: the compiled loop; reference: the same loop in plain Python (~100x slower)",
     )
-    parser.add_argument("--jobs", type=int, default=2, help="runs at once (worker processes)")
-
-
-def _point(config, rho, duration, backend, step):
-    p = run_point(config, rho, duration, backend, step)
-    return p, f"{config} rho = {rho:g}: {p.status} (h = {p.step:.3g} s)"
+    parser.add_argument(
+        "--jobs", type=int, default=2, help="runs at once (local Dask worker processes)"
+    )
+    parser.add_argument(
+        "--db", metavar="FILE", help="SQLite results store (default: DIR/attenuation.sqlite)"
+    )
+    parser.add_argument(
+        "--scheduler",
+        help="address of an existing Dask scheduler (default: a LocalCluster on this machine)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -67,14 +72,18 @@ def run(args: argparse.Namespace) -> int:
         raise SimulationError(
             f"--duration and --step must be > 0, got {args.duration}, {args.step}"
         )
-    backend = Backend(args.backend)
-    tasks = [
-        (_point, (c, float(r), args.duration, backend, args.step))
-        for c in args.configs
-        for r in sorted(args.rho)
-    ]
-    results = map_tasks(call_task, tasks, args.jobs, on_done=lambda r: print(r[1], flush=True))
-    points = [p for p, _ in results]
+    db = Path(args.db) if args.db else Path(args.out) / "attenuation.sqlite"
+    points = run_study(
+        tuple(args.configs),
+        tuple(dict.fromkeys(float(r) for r in sorted(args.rho))),
+        args.duration,
+        db,
+        backend=Backend(args.backend),
+        base_step=args.step,
+        scheduler=args.scheduler,
+        workers=args.jobs,
+        announce=lambda text: print(text, flush=True),
+    )
     write_study(points, Path(args.out))
     print(table_markdown(points))
     print(f"wrote {args.out}/")
