@@ -178,10 +178,12 @@ def run_study(
     base_step: float = DEFAULT_STEP,
     scheduler: str | None = None,
     workers: int = 2,
+    timeout: float = 5.0,
     announce=None,
 ) -> list[AttenuationPoint]:
     """Every (configuration, rho) point, run by the engine into the store ``db`` (points
-    already stored are read, not run again), in the order configuration, then rho."""
+    already stored are read, not run again), in the order configuration, then rho, on
+    ``scheduler`` (waiting ``timeout`` [s] for it) or a LocalCluster of ``workers``."""
     import dataclasses
 
     from modarm.benchmark.engine import connect, run_suite
@@ -196,7 +198,10 @@ def run_study(
     # (the same name, assemblies and context), so their cells run side by side
     first = next(iter(prepared.values()))
     union = dataclasses.replace(first, cells=tuple(c for p in prepared.values() for c in p.cells))
-    with connect(scheduler, workers=workers) as client, ResultStore(db) as store:
+    with (
+        connect(scheduler, workers=workers, timeout=timeout) as client,
+        ResultStore(db) as store,
+    ):
         run_suite(union, store, client)
         rows = {r.key: r for r in store.rows(c.key for c in union.cells)}
     cells = {}

@@ -421,6 +421,7 @@ def run_study(
     *,
     scheduler: str | None = None,
     workers: int = 2,
+    timeout: float = 5.0,
     retry_failed: bool = False,
 ) -> StudyResult:
     """Run the three parts of the study (see the module docstring) into the store ``db``.
@@ -428,7 +429,8 @@ def run_study(
     Args:
         db: the SQLite results store (cells already in it are read, not run again).
         report: called with each cell as its part or round is stored.
-        scheduler: a Dask scheduler address (default: a LocalCluster of ``workers``).
+        scheduler: a Dask scheduler address (default: a LocalCluster of ``workers``);
+            ``timeout`` [s]: how long to wait for it.
         retry_failed: run again the cells stored as failed (raised).
 
     Raises:
@@ -445,7 +447,10 @@ def run_study(
     has_sweeps = size.sweep_assemblies and (size.periods or size.noises)
     sweeps = prepare_suite(sweeps_suite(size)) if has_sweeps else None
     db = Path(db)
-    with connect(scheduler, workers=workers) as client, ResultStore(db) as store:
+    with (
+        connect(scheduler, workers=workers, timeout=timeout) as client,
+        ResultStore(db) as store,
+    ):
         run_suite(main, store, client, retry_failed=retry_failed)
         rows = {r.key: r for r in store.rows(c.key for c in main.cells)}
         cells = _profile_cells(main, rows, size)

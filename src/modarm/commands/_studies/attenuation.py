@@ -53,14 +53,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="fast: the compiled loop; reference: the same loop in plain Python (~100x slower)",
     )
     parser.add_argument(
-        "--jobs", type=int, default=2, help="runs at once (local Dask worker processes)"
-    )
-    parser.add_argument(
         "--db", metavar="FILE", help="SQLite results store (default: DIR/attenuation.sqlite)"
     )
+    from modarm.commands.sweep import add_dask_options
+
+    add_dask_options(parser)
     parser.add_argument(
-        "--scheduler",
-        help="address of an existing Dask scheduler (default: a LocalCluster on this machine)",
+        "--jobs", type=int, dest="workers", metavar="N", help="the same as --workers"
     )
 
 
@@ -81,7 +80,8 @@ def run(args: argparse.Namespace) -> int:
         backend=Backend(args.backend),
         base_step=args.step,
         scheduler=args.scheduler,
-        workers=args.jobs,
+        workers=args.workers,
+        timeout=args.connect_timeout,
         announce=lambda text: print(text, flush=True),
     )
     write_study(points, Path(args.out))

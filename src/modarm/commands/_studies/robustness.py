@@ -95,11 +95,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--db", metavar="FILE", help="SQLite results store (default: DIR/robustness.sqlite)"
     )
-    parser.add_argument(
-        "--scheduler",
-        help="address of an existing Dask scheduler (default: a LocalCluster on this machine)",
-    )
-    parser.add_argument("--workers", type=int, default=2, help="local worker processes")
+    from modarm.commands.benchmark import add_engine_options
+
+    add_engine_options(parser)
 
 
 def size_from_args(args: argparse.Namespace) -> StudySize:
@@ -184,7 +182,15 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     db = Path(args.db) if args.db else Path(args.out) / "robustness.sqlite"
-    result = run_study(size, db, report, scheduler=args.scheduler, workers=args.workers)
+    result = run_study(
+        size,
+        db,
+        report,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        timeout=args.connect_timeout,
+        retry_failed=args.retry_failed,
+    )
     for path in write_study(result, args.out):
         print(f"wrote {path}")
     return 0
