@@ -24,7 +24,7 @@ import hashlib
 import json
 from dataclasses import dataclass, field
 
-from modarm.actuation.profile import get_profile
+from modarm.actuation.profile import ActuatorProfile, get_profile
 from modarm.benchmark.assemblies import SuiteAssembly
 from modarm.benchmark.controllers import SuiteController
 from modarm.benchmark.suite import ProfileEntry, Suite, TaskEntry
@@ -348,24 +348,9 @@ def simulate_arguments(target: str, options: RunOptions, events: tuple[str, ...]
     Raises:
         SuiteError: an option the command line cannot express.
     """
-    from modarm.actuation.options import _FIELDS as PROFILE_FLAGS  # the one flag table
-    from modarm.actuation.profile import get_profile as named
-    from modarm.control import ControllerKind
-
     o = options
     args = [target, "--duration", repr(o.duration)]
-    args += [
-        "--controller",
-        o.controller.value if isinstance(o.controller, enum.Enum) else str(o.controller),
-    ]
-    if isinstance(o.controller, ControllerKind) and o.controller is not ControllerKind.FUZZY:
-        args += ["--gains", o.gains.value]
-    for name, value in o.controller_params:
-        if isinstance(value, tuple):
-            text = ",".join(repr(v) for v in value)
-        else:
-            text = value if isinstance(value, str) else repr(value)
-        args += ["--param", f"{name}={text}"]
+    args += _controller_arguments(o)
     if o.step is not None:
         args += ["--step", repr(o.step)]
     args += ["--integrator", o.integrator.value, "--backend", o.backend.value]
@@ -391,20 +376,48 @@ def simulate_arguments(target: str, options: RunOptions, events: tuple[str, ...]
             "a cell with its own settling time or divergence bound is not a modarm simulate run"
         )
     if o.profile is not None:
-        base = named(o.profile.name)
-        args += ["--profile", o.profile.name.value]
-        for fname, flag, *_ in PROFILE_FLAGS:
-            v = getattr(o.profile, fname)
-            if v != getattr(base, fname):
-                if isinstance(v, bool):
-                    text = "on" if v else "off"
-                elif isinstance(v, enum.Enum):
-                    text = v.value
-                elif isinstance(v, tuple):
-                    text = ",".join(repr(x) for x in v)
-                elif v is None:
-                    text = "none"
-                else:
-                    text = repr(v)
-                args += [flag, text]
+        args += _profile_arguments(o.profile)
+    return args
+
+
+def _controller_arguments(o: RunOptions) -> list[str]:
+    """--controller, --gains (a built-in baseline's) and a --param for each parameter."""
+    from modarm.control import ControllerKind
+
+    args = [
+        "--controller",
+        o.controller.value if isinstance(o.controller, enum.Enum) else str(o.controller),
+    ]
+    if isinstance(o.controller, ControllerKind) and o.controller is not ControllerKind.FUZZY:
+        args += ["--gains", o.gains.value]
+    for name, value in o.controller_params:
+        if isinstance(value, tuple):
+            text = ",".join(repr(v) for v in value)
+        else:
+            text = value if isinstance(value, str) else repr(value)
+        args += ["--param", f"{name}={text}"]
+    return args
+
+
+def _profile_arguments(profile: ActuatorProfile) -> list[str]:
+    """--profile NAME and a flag for every field that differs from the named profile's."""
+    from modarm.actuation.options import _FIELDS as PROFILE_FLAGS  # the one flag table
+    from modarm.actuation.profile import get_profile as named
+
+    base = named(profile.name)
+    args = ["--profile", profile.name.value]
+    for fname, flag, *_ in PROFILE_FLAGS:
+        v = getattr(profile, fname)
+        if v != getattr(base, fname):
+            if isinstance(v, bool):
+                text = "on" if v else "off"
+            elif isinstance(v, enum.Enum):
+                text = v.value
+            elif isinstance(v, tuple):
+                text = ",".join(repr(x) for x in v)
+            elif v is None:
+                text = "none"
+            else:
+                text = repr(v)
+            args += [flag, text]
     return args
