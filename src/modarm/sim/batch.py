@@ -58,6 +58,34 @@ class BatchResult(Sequence):
         return np.stack([getattr(r, name) for r in self.runs])
 
 
+def _per_run(
+    count: int,
+    x0: np.ndarray,
+    config: SimulationConfig,
+    actuation: object | Sequence[object | None] | None,
+    seeds: Sequence[int] | None,
+) -> tuple[tuple, list[SimulationConfig]]:
+    """Each of the ``count`` runs' profile and configuration (progress off, its seed).
+
+    Raises:
+        DimensionError: ``x0`` (count, 2n + m), ``actuation`` or ``seeds`` does not have one
+            entry per run.
+    """
+    if x0.ndim != 2 or x0.shape[0] != count:
+        raise DimensionError("x0", f"({count}, 2n + m)", x0.shape)
+    if isinstance(actuation, Sequence) and not isinstance(actuation, str):
+        profiles = tuple(actuation)
+        if len(profiles) != count:
+            raise DimensionError("actuation profiles", (count,), (len(profiles),))
+    else:
+        profiles = (actuation,) * count
+    quiet = replace(config, progress=False)
+    if seeds is not None and len(seeds) != count:
+        raise DimensionError("seeds", (count,), (len(seeds),))
+    configs = [quiet] * count if seeds is None else [replace(quiet, seed=int(s)) for s in seeds]
+    return profiles, configs
+
+
 def run_batch(
     plant: object,
     controllers: Sequence[object],
@@ -89,18 +117,7 @@ def run_batch(
     """
     x0 = np.asarray(x0, dtype=float)
     count = len(controllers)
-    if x0.ndim != 2 or x0.shape[0] != count:
-        raise DimensionError("x0", f"({count}, 2n + m)", x0.shape)
-    if isinstance(actuation, Sequence) and not isinstance(actuation, str):
-        profiles = tuple(actuation)
-        if len(profiles) != count:
-            raise DimensionError("actuation profiles", (count,), (len(profiles),))
-    else:
-        profiles = (actuation,) * count
-    quiet = replace(config, progress=False)
-    if seeds is not None and len(seeds) != count:
-        raise DimensionError("seeds", (count,), (len(seeds),))
-    configs = [quiet] * count if seeds is None else [replace(quiet, seed=int(s)) for s in seeds]
+    profiles, configs = _per_run(count, x0, config, actuation, seeds)
     n = plant.n
 
     def one(b: int) -> tuple[SimulationResult | None, SimulationDivergedError | None]:
