@@ -244,12 +244,15 @@ def _sig(v: float | None, digits: int = 2) -> str:
 
 
 def table_markdown(points: list[AttenuationPoint]) -> str:
-    """One row per configuration and rho: gain, |e|_Q and |w| on each window.
+    """One row per configuration and rho: gain, |e|_Q and |w| on each window (the
+    benchmark's Markdown table, :func:`modarm.benchmark.report.markdown_table`).
 
     Units: |e|_Q = sqrt(int e^T Q e dt) [rad s^0.5] (e_i = [e_i, ed_i], Q unitless as in the
     paper, so the rad/s part is counted as rad), |w| = sqrt(int |w|^2 dt) [rad s^-1.5] (w
     of eq. 5 in rad/s^2), so the gain is in s^2 and rho, which the paper compares it to,
     carries the same unit."""
+    from modarm.benchmark.report import Table, markdown_table
+
     starts = sorted({w.t0 for p in points for w in p.windows})
     head = ["config", "rho", "r", "h [s]"]
     for t0 in starts:
@@ -260,7 +263,7 @@ def table_markdown(points: list[AttenuationPoint]) -> str:
             f"norm w [{t0:g}, T] [rad s^-1.5]",
         ]
     head += ["max abs e [5, T] [rad]", "status"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    rows = []
     for p in points:
         cells = [p.config, f"{p.rho:g}", f"{p.r:g}", f"{p.step:.3g}"]
         for t0 in starts:
@@ -271,8 +274,8 @@ def table_markdown(points: list[AttenuationPoint]) -> str:
                 else [_sig(w.gain), _sig(w.gain / p.rho), _sig(w.e_norm), _sig(w.w_norm)]
             )
         cells += [" / ".join(_sig(v) for v in p.max_abs_e) if p.max_abs_e else "-", p.status]
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
+        rows.append(tuple(cells))
+    return markdown_table(Table(tuple(head), tuple(rows), "l" + "r" * (len(head) - 2) + "l"))
 
 
 def write_study(points: list[AttenuationPoint], out: str | Path) -> dict:
