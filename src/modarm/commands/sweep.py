@@ -120,9 +120,9 @@ def _run_options(parser: argparse.ArgumentParser) -> None:
 
 
 def add_controller_options(parser: argparse.ArgumentParser, verb: str) -> None:
-    """``--controller NAME`` (repeatable) and ``--param NAME=VALUE``: controllers the command
-    also ``verb``s (the sweep runs them, the robustness study studies them), with the
-    parameters of their constructors."""
+    """``--controller NAME`` (repeatable) and ``--param NAME=VALUE``: more controllers for
+    the command, with the parameters of their constructors; ``verb`` is what the command
+    does with them in the help (the sweep runs them, the robustness study studies them)."""
     parser.add_argument(
         "--controller",
         action="append",
