@@ -115,6 +115,9 @@ def test_tiny_study_rules_and_files(study, tmp_path):
     paths = write_study(res, tmp_path, torque=False)
     names = {p.name for p in paths}
     assert {"robustness.md", "robustness.json", "robustness_period.png"} <= names
+    assert {"robustness-profiles.md", "robustness-profiles_heatmap.png"} <= names
+    bench = (tmp_path / "robustness-profiles.md").read_text()
+    assert all(label in bench for label in labels)  # the engine's report of part 1
     data = json.loads((tmp_path / "robustness.json").read_text())
     assert len(data["cells"]) == len(res.cells)
     text = (tmp_path / "robustness.md").read_text()

@@ -6,7 +6,10 @@ in the benchmark's Markdown form, :func:`modarm.benchmark.report.markdown_table`
 ``robustness_{period,period_delay,noise}.png`` (max |e| after settling against the swept
 value) and ``robustness_torque.png`` (the commanded and applied torque of paper_a's last
 joint under ``ideal`` and ``hebi``, from a run of those very cells recorded at every step:
-the store keeps metrics, not time series).
+the store keeps metrics, not time series). The profiles part is also written as the
+benchmark's own report of its suite (:func:`modarm.benchmark.report.write_report`:
+``robustness-profiles.md`` with the best controller per row, its heatmap and error
+distributions, Parquet and JSON).
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from modarm.benchmark.report import Table, markdown_table, sig
+from modarm.benchmark.report import Table, markdown_table, sig, write_report
 from modarm.studies.robustness import FAIL_ERROR, PROFILES_PART, SWEEP_PARTS, StudyResult
 
 TORQUE_ASSEMBLY = "paper_a"
@@ -131,8 +134,9 @@ def study_markdown(result: StudyResult) -> str:
 
 
 def write_study(result: StudyResult, out_dir: str | Path, *, torque: bool = True) -> list[Path]:
-    """Write ``robustness.md`` (tables), ``robustness.json`` and the figures (PNG; the
-    torque figure only when ``torque``: it runs its cells again, recorded at every step).
+    """Write ``robustness.md`` (tables), ``robustness.json``, the figures (PNG; the
+    torque figure only when ``torque``: it runs its cells again, recorded at every step)
+    and the benchmark's report of the profiles suite (module docstring).
 
     Every file is written to a temporary name and renamed into place.
     """
@@ -145,6 +149,8 @@ def write_study(result: StudyResult, out_dir: str | Path, *, torque: bool = True
     write_atomic(md, study_markdown(result))
     write_atomic(js, json.dumps(result.to_dict(), indent=1, default=json_default))
     paths = [md, js, *_sweep_figures(result, out)]
+    rows = [c.row for c in result.cells if c.part == PROFILES_PART and c.row is not None]
+    paths += write_report(result.suites[0], rows, out)
     if torque:
         paths += _torque_figure(result, out)
     return paths
