@@ -15,6 +15,7 @@ control: :func:`~modarm.benchmark.suite.load_suite`,
 :func:`~modarm.benchmark.prepare.prepare_suite` (resolve and expand, nothing runs),
 :func:`~modarm.benchmark.engine.connect` (a LocalCluster or a scheduler address),
 :func:`~modarm.benchmark.engine.run_suite` (plan, check, run, store),
+:func:`~modarm.benchmark.engine.engine_session` (one cluster and store for several suites),
 :class:`~modarm.benchmark.store.ResultStore` and
 :func:`~modarm.benchmark.report.write_report`.
 """
@@ -67,19 +68,17 @@ def run_benchmark(
     Raises:
         SuiteError: a bad suite (every problem named, before anything runs).
     """
-    from modarm.benchmark.engine import connect, run_suite
+    from modarm.benchmark.engine import engine_session
     from modarm.benchmark.metrics import SCALARS
     from modarm.benchmark.prepare import prepare_suite
     from modarm.benchmark.report import write_report
-    from modarm.benchmark.store import ResultStore
     from modarm.benchmark.suite import load_suite
 
     prepared = prepare_suite(load_suite(suite))
     name = prepared.suite.name
     db_path = Path(db) if db is not None else Path("results") / f"{name}.sqlite"
-    with connect(scheduler, workers=workers) as client, ResultStore(db_path) as store:
-        outcome = run_suite(prepared, store, client, retry_failed=retry_failed)
-        rows = {r.key: r for r in store.rows(c.key for c in prepared.cells)}
+    with engine_session(db_path, scheduler, workers=workers) as session:
+        outcome, rows = session.run(prepared, retry_failed=retry_failed)
     cells = []
     for c in prepared.cells:
         r = rows.get(c.key)

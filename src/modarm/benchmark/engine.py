@@ -29,9 +29,11 @@ raises :class:`~modarm.errors.SchedulerUnreachableError` within the connect time
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from modarm.benchmark.cells import Cell
 from modarm.benchmark.context import ContextPlugin
@@ -39,6 +41,7 @@ from modarm.benchmark.prepare import PreparedSuite
 from modarm.benchmark.store import ResultStore, StoredRun
 from modarm.benchmark.work import TaskOutcome, plan_task, run_task
 from modarm.errors import SuiteError
+from modarm.sweep.engine import DEFAULT_CONNECT_TIMEOUT
 from modarm.sweep.engine import connect as connect  # the one Dask connection, re-exported
 from modarm.sweep.runs import RunStatus, utc_now
 
@@ -254,3 +257,54 @@ def run_suite(
         timings,
         prepared.context.size,
     )
+
+
+@dataclass(frozen=True)
+class EngineSession:
+    """One Dask client and one open results store, for one or more suites
+    (:func:`engine_session`)."""
+
+    client: object
+    store: ResultStore
+
+    def run(
+        self,
+        prepared: PreparedSuite,
+        *,
+        retry_failed: bool = False,
+        on_record: OnRecord | None = None,
+        on_phase: Callable[[str], None] | None = None,
+    ) -> tuple[SuiteOutcome, dict]:
+        """:func:`run_suite` of ``prepared`` on this client and store, then the stored rows
+        of its cells (cell key -> :class:`~modarm.benchmark.store.RunRow`)."""
+        outcome = run_suite(
+            prepared,
+            self.store,
+            self.client,
+            retry_failed=retry_failed,
+            on_record=on_record,
+            on_phase=on_phase,
+        )
+        rows = {r.key: r for r in self.store.rows(c.key for c in prepared.cells)}
+        return outcome, rows
+
+
+@contextlib.contextmanager
+def engine_session(
+    db: str | Path,
+    scheduler: str | None = None,
+    *,
+    workers: int = 2,
+    timeout: float = DEFAULT_CONNECT_TIMEOUT,
+) -> Iterator[EngineSession]:
+    """Connect to the cluster (:func:`connect`) and open the store ``db``: the session runs
+    suites and reads their rows (:meth:`EngineSession.run`); both are closed on exit.
+
+    Raises:
+        SchedulerUnreachableError: ``scheduler`` does not answer within ``timeout`` [s].
+    """
+    with (
+        connect(scheduler, workers=workers, timeout=timeout) as client,
+        ResultStore(Path(db)) as store,
+    ):
+        yield EngineSession(client, store)

@@ -186,9 +186,8 @@ def run_study(
     ``scheduler`` (waiting ``timeout`` [s] for it) or a LocalCluster of ``workers``."""
     import dataclasses
 
-    from modarm.benchmark.engine import connect, run_suite
+    from modarm.benchmark.engine import engine_session
     from modarm.benchmark.prepare import prepare_suite
-    from modarm.benchmark.store import ResultStore
 
     prepared = {
         rho: prepare_suite(attenuation_suite(tuple(configs), rho, duration, backend, base_step))
@@ -198,12 +197,8 @@ def run_study(
     # (the same name, assemblies and context), so their cells run side by side
     first = next(iter(prepared.values()))
     union = dataclasses.replace(first, cells=tuple(c for p in prepared.values() for c in p.cells))
-    with (
-        connect(scheduler, workers=workers, timeout=timeout) as client,
-        ResultStore(db) as store,
-    ):
-        run_suite(union, store, client)
-        rows = {r.key: r for r in store.rows(c.key for c in union.cells)}
+    with engine_session(db, scheduler, workers=workers, timeout=timeout) as session:
+        _, rows = session.run(union)
     cells = {}
     for rho, prep in prepared.items():
         for c in prep.cells:

@@ -436,9 +436,8 @@ def run_study(
     Raises:
         SuiteError: a cell that cannot run (named, before any run of its suite).
     """
-    from modarm.benchmark.engine import connect, run_suite
+    from modarm.benchmark.engine import engine_session
     from modarm.benchmark.prepare import prepare_suite
-    from modarm.benchmark.store import ResultStore
 
     if not size.assemblies:
         size = replace(size, assemblies=default_assemblies())
@@ -447,25 +446,19 @@ def run_study(
     has_sweeps = size.sweep_assemblies and (size.periods or size.noises)
     sweeps = prepare_suite(sweeps_suite(size)) if has_sweeps else None
     db = Path(db)
-    with (
-        connect(scheduler, workers=workers, timeout=timeout) as client,
-        ResultStore(db) as store,
-    ):
-        run_suite(main, store, client, retry_failed=retry_failed)
-        rows = {r.key: r for r in store.rows(c.key for c in main.cells)}
+    with engine_session(db, scheduler, workers=workers, timeout=timeout) as session:
+        _, rows = session.run(main, retry_failed=retry_failed)
         cells = _profile_cells(main, rows, size)
         for c in cells:
             say(c)
         if sweeps is not None:
-            cells += _run_sweeps(sweeps, store, client, say, retry_failed)
+            cells += _run_sweeps(sweeps, session, say, retry_failed)
     return StudyResult(size, cells, db, (main, sweeps) if sweeps else (main,))
 
 
-def _run_sweeps(prepared, store, client, say, retry_failed: bool) -> list[StudyCell]:
-    """The sweep rounds (module docstring), cells in table order: assembly, controller,
-    part, value."""
-    from modarm.benchmark.engine import run_suite
-
+def _run_sweeps(prepared, session, say, retry_failed: bool) -> list[StudyCell]:
+    """The sweep rounds (module docstring) on the engine ``session``, cells in table order:
+    assembly, controller, part, value."""
     chains: dict = {}
     for c in prepared.cells:  # in suite order: profiles (parts, values) are in order
         chains.setdefault((c.assembly, c.controller, sweep_part(c.profile)[0]), []).append(c)
@@ -475,10 +468,8 @@ def _run_sweeps(prepared, store, client, say, retry_failed: bool) -> list[StudyC
         todo = {k: v[i] for k, v in chains.items() if k in alive and i < len(v)}
         if not todo:
             break
-        run_suite(
-            replace(prepared, cells=tuple(todo.values())), store, client, retry_failed=retry_failed
-        )
-        rows = {r.key: r for r in store.rows(c.key for c in todo.values())}
+        round_ = replace(prepared, cells=tuple(todo.values()))
+        _, rows = session.run(round_, retry_failed=retry_failed)
         for k, c in todo.items():
             sc = StudyCell(k[2], c, rows.get(c.key))
             done[k].append(sc)
