@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
 def run_prepared(prepared, args: argparse.Namespace) -> int:
     """The command on a prepared suite (``args``: this command's options but ``suite``);
     ``modarm study deploy`` runs its suite through it."""
-    from modarm.benchmark.engine import connect, run_suite
+    from modarm.benchmark.engine import engine_session
     from modarm.benchmark.report import write_report
     from modarm.benchmark.store import ResultStore
 
@@ -82,10 +82,9 @@ def run_prepared(prepared, args: argparse.Namespace) -> int:
             print(f"  {c.label}  {c.key[:12]}")
         return 0
     if not args.report:
-        with (
-            connect(args.scheduler, workers=args.workers, timeout=args.connect_timeout) as client,
-            ResultStore(db) as store,
-        ):
+        with engine_session(
+            db, args.scheduler, workers=args.workers, timeout=args.connect_timeout
+        ) as session:
 
             def progress(cell, outcome, recorded):
                 m = outcome.value or {}
@@ -94,10 +93,8 @@ def run_prepared(prepared, args: argparse.Namespace) -> int:
                 )
                 print(f"[{recorded}/{n}] {cell.label}: {state}", file=sys.stderr, flush=True)
 
-            result = run_suite(
+            result, _ = session.run(
                 prepared,
-                store,
-                client,
                 retry_failed=args.retry_failed,
                 on_record=progress,
                 on_phase=lambda text: print(text, file=sys.stderr, flush=True),
