@@ -1,4 +1,7 @@
-"""``modarm sweep`` end to end (real LocalCluster, real controllers) and its input errors."""
+"""``modarm sweep`` end to end (real LocalCluster, real controllers) and its input errors.
+
+The sweep is a suite of the benchmark engine; its cells against the former sweep's runs
+are tests/test_sweep_suite.py."""
 
 from __future__ import annotations
 
@@ -65,11 +68,11 @@ def test_sweep_runs_records_skips_and_reports(tmp_path, tiny, capsys):
         "group by controller order by controller"
     ).fetchall()
     con.close()
-    assert rows == [("computed_torque", 3, 3), ("paper", 3, 3), ("pd", 3, 3)]
+    assert rows == [("ct", 3, 3), ("fuzzy", 3, 3), ("pd", 3, 3)]  # the suite's names
     assert main([*args, "--report"]) == 0
     out = capsys.readouterr().out
     assert "9 runs: 9 already" in out and "0 recorded" in out
-    assert "| fuzzy | 2 | 3 | 0 | 0 |" in out  # the one name; the database keeps "paper"
+    assert "| fuzzy | 2 | 3 | 0 | 0 |" in out
     assert (tmp_path / "out" / "s_errors.png").is_file()
     # report only, from the database
     assert main(["sweep", "--db", str(db), "--report", "--plot", str(tmp_path / "h.png")]) == 0

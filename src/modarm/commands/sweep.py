@@ -1,5 +1,10 @@
 """``modarm sweep``: the same controller on many generated assemblies, on Dask.
 
+A shorthand of the benchmark engine (:mod:`modarm.benchmark`): the sweep is the suite
+:func:`sweep_suite` builds (the inventory's generated family x the controllers x the
+ideal profile x the default task), run by :func:`modarm.benchmark.engine.engine_session`
+into its results store; ``--report`` summarises the store by controller and DOF.
+
 Example (200 random assemblies, 2 to 7 DOF, paper controller and baselines)::
 
     modarm sweep --inventory inventories/default.yaml --count 200 --seed 1 \
@@ -169,57 +174,142 @@ def _inventory_path(name: str) -> Path:
     return shipped if not path.exists() and shipped.is_file() else path
 
 
-def _tasks(args: argparse.Namespace) -> list:
+SUITE_NAME = "sweep"
+"""The name of the suite a sweep runs (the store's ``suite`` column; not part of a key)."""
+
+MAX_ERROR = 3.0
+"""The sweep's divergence bound on |q - y_r| [rad] (the benchmark's default is 2 pi)."""
+
+RECORD_RATE = 1000.0
+"""[Hz] of the record each run keeps (metrics are computed at every step regardless)."""
+
+
+def _check_run(args: argparse.Namespace) -> None:
+    """--duration, --dt and --settle, checked before the suite is built (a suite made in
+    code skips the suite file's form checks)."""
+    import math
+
     from modarm.errors import SweepConfigError
-    from modarm.sweep.generator import enumerate_assemblies, generate_assemblies
+
+    for name, value in (("duration", args.duration), ("dt", args.dt)):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise SweepConfigError(f"run parameter '{name}' must be finite and > 0, got {value}")
+    if args.dt is not None and args.dt >= args.duration:
+        raise SweepConfigError(
+            f"dt = {args.dt} s must be smaller than duration = {args.duration} s"
+        )
+    if args.settle is not None and not (0.0 <= args.settle < args.duration):
+        raise SweepConfigError(
+            f"settle_time = {args.settle} s must be in [0, duration = {args.duration}) s"
+        )
+
+
+def _controller_entries(args: argparse.Namespace) -> list:
+    """The paper's controller, the baselines (fair gains), then each --controller with
+    the --param parameters, named by its label (``pid[kp=5]``); a repeat runs once."""
+    from modarm.benchmark.suite import ControllerEntry
+    from modarm.control import registry
+    from modarm.sim.experiments import ControllerChoice, controller_kind
+
+    entries = {"fuzzy": ControllerEntry("fuzzy", "fuzzy", "the paper's controller")}
+    if args.baselines:
+        for name in ("pd", "ct"):
+            entries[name] = ControllerEntry(name, name, "--baselines")
+    own = tuple(registry.parse_params(args.param).items())
+    for i, name in enumerate(args.controller):
+        spec = name
+        path, sep, attr = name.rpartition(":")
+        if sep and path.endswith(".py"):  # FILE.py:Class from the current folder
+            spec = f"{Path(path).resolve()}:{attr}"
+        label = ControllerChoice(controller_kind(name), None, own).label
+        entries.setdefault(label, ControllerEntry(label, spec, f"--controller[{i}]", params=own))
+    return list(entries.values())
+
+
+def sweep_suite(args: argparse.Namespace):
+    """The sweep as a suite of the benchmark engine (:mod:`modarm.benchmark`), and its
+    inventory: the inventory's generated family x the controllers x the ideal profile x
+    the default task (``modarm simulate``'s case: the default reference, starting 0.1 rad
+    off it), runs of --duration s, errors after --settle (default half the duration), RK4
+    at --dt or the planned step and integrator, divergence beyond :data:`MAX_ERROR`.
+
+    Raises:
+        SweepConfigError: no --inventory, not exactly one of --count and --enumerate, a
+            run parameter out of range, an inventory that does not load.
+    """
+    from modarm.benchmark.suite import (
+        AssemblyEntry,
+        FamilyEntry,
+        ProfileEntry,
+        Suite,
+        SuiteOptions,
+        TaskEntry,
+    )
+    from modarm.errors import SweepConfigError
     from modarm.sweep.inventory import load_inventory
-    from modarm.sweep.runs import ControllerKind, RunParams, RunTask
 
     if not args.inventory:
         raise SweepConfigError("--inventory is required to run a sweep")
     if args.enumerate == (args.count is not None):
         raise SweepConfigError("give exactly one of --count N and --enumerate")
-    settle = args.settle if args.settle is not None else 0.5 * args.duration
-    kinds = [ControllerKind.FUZZY]
-    if args.baselines:
-        kinds += [ControllerKind.PD, ControllerKind.CT]
-    from modarm.control import registry
-
-    own = tuple(registry.parse_params(args.param).items())
-    builtin = {k.value: k for k in ControllerKind}
-    named = []
-    for name in args.controller:
-        registry.resolve(name)  # a named error before anything is submitted
-        named.append(builtin.get(name, name))
-    common = {"duration": args.duration, "dt": args.dt, "settle_time": settle}
-    params = [RunParams(controller=k, **common) for k in kinds]
-    params += [RunParams(controller=k, controller_params=own, **common) for k in named]
-    kinds += named
-    from modarm.modules.library import ModuleLibrary
-
-    inventory = load_inventory(_inventory_path(args.inventory))
-    library = ModuleLibrary.load(inventory.library_path(args.modules))
-    if args.enumerate:
-        assemblies = list(enumerate_assemblies(inventory, library=library))
-    else:
-        assemblies = generate_assemblies(inventory, args.count, args.seed, library=library)
-    dofs = sorted({a.dof for a in assemblies})
-    print(
-        f"{len(assemblies)} assemblies ({dofs[0]} to {dofs[-1]} DOF) from inventory "
-        f"'{inventory.name}', {len(kinds)} controller(s): {len(assemblies) * len(kinds)} runs"
+    _check_run(args)
+    path = _inventory_path(args.inventory).resolve()
+    inventory = load_inventory(path)  # its own named errors, before anything else
+    family = FamilyEntry(str(path), args.count, bool(args.enumerate), args.seed)
+    suite = Suite(
+        name=SUITE_NAME,
+        assemblies=(AssemblyEntry(str(path), "--inventory", family=family),),
+        controllers=tuple(_controller_entries(args)),
+        profiles=(ProfileEntry("ideal", "ideal", "the ideal profile"),),
+        tasks=(TaskEntry("default", "the default task"),),
+        duration=args.duration,
+        settle=args.settle if args.settle is not None else 0.5 * args.duration,
+        description=f"modarm sweep of inventory '{inventory.name}'",
+        modules=tuple(str(Path(m).resolve()) for m in args.modules),
+        options=SuiteOptions(
+            step=args.dt,
+            integrator="auto" if args.dt is None else "rk4",
+            max_error=MAX_ERROR,
+            record_rate=RECORD_RATE,
+        ),
     )
-    # what differs from `modarm simulate`'s defaults, named
-    base = "; pd and computed_torque with the fair gains" if args.baselines else ""
-    print(
-        f"controllers: paper (the fuzzy law, paper parameters){base}; errors over "
-        f"t >= {settle:g} s of {args.duration:g} s runs (--settle; simulate uses [T/4, T])"
-    )
-    # the module library travels with every task: workers need no copy of the client's files
-    from modarm.sweep.bundle import LibraryBundle
+    return suite, inventory
 
-    bundle = LibraryBundle.from_library(library)
-    # every assembly with the paper controller first, then the baselines
-    return [RunTask(a.name, a.dof, a.spec_yaml, p, bundle) for p in params for a in assemblies]
+
+def _announce(prepared, inventory, baselines: bool) -> None:
+    """The sweep's size and what differs from ``modarm simulate``'s defaults."""
+    s = prepared.suite
+    dofs = sorted({a.dof for a in prepared.assemblies.assemblies})
+    print(
+        f"{len(prepared.assemblies.assemblies)} assemblies ({dofs[0]} to {dofs[-1]} DOF) from "
+        f"inventory '{inventory.name}', {len(prepared.controllers)} controller(s): "
+        f"{len(prepared.cells)} runs"
+    )
+    base = "; pd and computed_torque with the fair gains" if baselines else ""
+    print(
+        f"controllers: fuzzy (the paper's law and parameters){base}; errors over "
+        f"t >= {s.settle:g} s of {s.duration:g} s runs (--settle; simulate uses [T/4, T]); "
+        "each run starts as modarm simulate's, 0.1 rad off the reference"
+    )
+
+
+def _former_rows(db: Path) -> int:
+    """Rows of ``db`` written by the sweep's former engine (no ``suite`` column value):
+    their keys are not a suite's, so they are not resumed (0 when there is no file)."""
+    import sqlite3
+
+    if not db.is_file():
+        return 0
+    try:
+        con = sqlite3.connect(f"{db.resolve().as_uri()}?mode=ro", uri=True)
+        try:
+            cols = [r[1] for r in con.execute("PRAGMA table_info(runs)")]
+            where = " WHERE suite IS NULL" if "suite" in cols else ""
+            return int(con.execute(f"SELECT COUNT(*) FROM runs{where}").fetchone()[0])
+        finally:
+            con.close()
+    except sqlite3.DatabaseError:
+        return 0  # not a results database: the store names it when it opens
 
 
 def _tolerance(args: argparse.Namespace) -> float:
@@ -259,39 +349,37 @@ def check_needs(args: argparse.Namespace) -> None:
 
 def run(args: argparse.Namespace) -> int:
     check_needs(args)
-    from modarm.sweep.engine import connect, run_sweep
-    from modarm.sweep.runs import controller_name, public_name
-    from modarm.sweep.store import ResultStore
-    from modarm.sweep.work import control_work
-
     db = Path(args.db)
     if args.inventory is None and args.count is None and not args.enumerate and args.report:
         _report(db, args.plot, _tolerance(args))  # report only
         return 0
-    tasks = _tasks(args)
-    with (
-        connect(args.scheduler, workers=args.workers, timeout=args.connect_timeout) as client,
-        ResultStore(db) as store,
-    ):
+    from modarm.benchmark.engine import engine_session
+    from modarm.benchmark.prepare import prepare_suite
 
-        def progress(task, result, recorded):
-            status = result.status.value
-            print(
-                f"[{recorded}] {task.assembly} "
-                f"{public_name(controller_name(task.params.controller))}: {status}"
-                f" ({result.wall_time:.1f} s)",
-                file=sys.stderr,
-                flush=True,
-            )
-
-        outcome = run_sweep(
-            tasks,
-            control_work,
-            store,
-            client,
-            retry_failed=args.retry_failed,
-            on_record=progress,
+    suite, inventory = sweep_suite(args)
+    prepared = prepare_suite(suite)  # every name and assembly checked here, nothing runs
+    _announce(prepared, inventory, args.baselines)
+    former = _former_rows(db)
+    if former:
+        print(
+            f"note: {db} holds {former} run(s) of the former sweep engine; their keys are not "
+            "the benchmark engine's, so they are not resumed, and --report counts them too "
+            "(give a new --db to keep the two apart)"
         )
+
+    def progress(cell, outcome, recorded):
+        wall = sum(v for k, v in outcome.timings.items() if k != "cpu")
+        print(
+            f"[{recorded}] {cell.assembly} {cell.controller}: "
+            f"{'done' if outcome.ok else 'failed'} ({wall:.1f} s)",
+            file=sys.stderr,
+            flush=True,
+        )
+
+    with engine_session(
+        db, args.scheduler, workers=args.workers, timeout=args.connect_timeout
+    ) as session:
+        outcome, _ = session.run(prepared, retry_failed=args.retry_failed, on_record=progress)
     print(
         f"{outcome.total} runs: {outcome.skipped} already in {db}, {outcome.recorded} recorded "
         f"({outcome.done} done, {outcome.failed} failed)"
