@@ -9,12 +9,12 @@ fuzzy law with the paper's parameters and the baselines with the fair gains, RK4
 the planned step, errors after --settle, divergence beyond 3 rad, a 1 kHz record, composed
 by :func:`~modarm.sim.composition.compose_run` with the case made by hand.
 
-* Started where the former sweep started (q(0) = y_r(0), one task per assembly with that
-  q0), every cell equals it: max |e|, RMS e, peak command, divergence, step, integrator,
-  the simulated time (to 1e-12, in fact bit for bit).
-* The sweep itself runs the default task, ``modarm simulate``'s case, which starts 0.1 rad
-  off the reference (:func:`modarm.sim.experiments.default_case`): its cells equal the same
-  former run started there. The start is the only difference.
+* The sweep's one task starts where the former sweep started (q0 = ``reference``: at
+  rest on y_r(0)): every cell equals the former run, max |e|, RMS e, peak command,
+  divergence, step, integrator and the simulated time (to 1e-12, in fact bit for bit).
+* The same suite on the default task, ``modarm simulate``'s case, which starts 0.1 rad
+  off the reference (:func:`modarm.sim.experiments.default_case`), equals the former run
+  started there: the start is the only difference between the two.
 """
 
 from __future__ import annotations
@@ -67,7 +67,7 @@ def test_the_sweep_suite_holds_the_sweeps_settings(tiny):
         o = cell.options
         assert (o.duration, o.settle, o.max_error) == (0.2, 0.1, 3.0)
         assert (o.step, o.integrator, o.backend) == (None, Integrator.AUTO, Backend.FAST)
-        assert o.profile.is_ideal and o.trajectory is None and o.q0 is None
+        assert o.profile.is_ideal and o.trajectory is None and o.q0 == "reference"
         if o.controller is not ControllerKind.FUZZY:
             assert o.gains is GainSet.FAIR
     suite, _ = sweep_command.sweep_suite(_args(tiny, "--dt", "1e-4"))
@@ -144,22 +144,46 @@ def _same(new: dict, old: dict) -> None:
 
 @pytest.mark.parametrize("dt", [None, 1e-4])
 def test_the_sweeps_cells_are_its_former_runs(tiny, dt):
-    from modarm.control.trajectories import default_reference
-
     extra = () if dt is None else ("--dt", repr(dt))
     suite, _ = sweep_command.sweep_suite(_args(tiny, *extra))
     prepared = prepare_suite(suite)
     robots = {a.name: a.robot for a in prepared.assemblies.assemblies}
-    # the sweep as it runs: the default task (0.1 rad off the reference)
     for cell, metrics in _run_cells(prepared).values():
-        _same(metrics, _former_run(robots[cell.assembly], cell, offset=0.1))
-    # the same suite started where the former sweep started: one task per assembly
-    tasks = []
-    for i, (name, robot) in enumerate(robots.items()):
-        p = robot.plant
-        q0 = default_reference(p.lower_limits, p.upper_limits).evaluate(0.0)[0]
-        tasks.append(TaskEntry(f"start{i}", f"tasks[{i}]", q0=tuple(map(float, q0)),
-                               assemblies=(name,)))  # fmt: skip
-    on_reference = prepare_suite(dataclasses.replace(suite, tasks=tuple(tasks)))
-    for cell, metrics in _run_cells(on_reference).values():
+        assert cell.options.q0 == "reference"
         _same(metrics, _former_run(robots[cell.assembly], cell, offset=0.0))
+    # the same suite on the default task (0.1 rad off the reference)
+    default = prepare_suite(dataclasses.replace(suite, tasks=(TaskEntry("default", "t"),)))
+    for cell, metrics in _run_cells(default).values():
+        _same(metrics, _former_run(robots[cell.assembly], cell, offset=0.1))
+
+
+def test_q0_reference_is_a_suite_task_and_a_simulate_option(tmp_path):
+    from modarm.benchmark.suite import load_suite
+    from modarm.commands import simulate
+    from modarm.errors import OptionError
+
+    f = tmp_path / "s.yaml"
+    f.write_text("suite: s\nduration: 0.2\nassemblies: [paper_b]\n"
+                 "tasks: [default, {name: on_ref, q0: reference}]\n")  # fmt: skip
+    cells = {c.task: c for c in prepare_suite(load_suite(f)).cells}
+    assert cells["default"].options.q0 is None and cells["on_ref"].options.q0 == "reference"
+    assert cells["default"].key != cells["on_ref"].key
+    argv = cells["on_ref"].command("paper_b")
+    assert argv[argv.index("--q0") + 1] == "reference"
+    parser = argparse.ArgumentParser()
+    simulate.add_arguments(parser)
+    assert simulate.options_from_args(parser.parse_args(argv)).q0 == "reference"
+    assert simulate.options_from_args(parser.parse_args(["x", "--q0", "1", "2"])).q0 == (1.0, 2.0)
+    with pytest.raises(OptionError, match="alone"):
+        simulate.options_from_args(parser.parse_args(["x", "--q0", "reference", "1"]))
+    with pytest.raises(SystemExit):
+        parser.parse_args(["x", "--q0", "nowhere"])
+    # on a paper assembly: the paper's reference, started on it instead of at [2, 2]
+    from modarm.assembly.robot import load_robot
+    from modarm.sim.experiments import robot_case
+    from modarm.util.paths import ASSEMBLIES_DIR
+
+    robot = load_robot(ASSEMBLIES_DIR / "paper_b.yaml")
+    case = robot_case(robot, None, 1.0, "reference", source="paper_b")
+    np.testing.assert_array_equal(case.q0, case.reference.evaluate(0.0)[0])
+    assert robot_case(robot, None, 1.0, None, source="paper_b").q0.tolist() == [2.0, 2.0]

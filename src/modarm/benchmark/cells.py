@@ -226,7 +226,7 @@ def resolve_tasks(suite: Suite) -> tuple[SuiteTask, ...]:
                     allowed="reference: default, paper_a, paper_b, quintic",
                 )
             if e.q0 is not None:
-                fields["q0"] = tuple(e.q0)
+                fields["q0"] = e.q0 if isinstance(e.q0, str) else tuple(e.q0)
             events = []
             for i, text in enumerate(e.events):
                 try:
@@ -356,7 +356,9 @@ def simulate_arguments(target: str, options: RunOptions, events: tuple[str, ...]
     args += ["--integrator", o.integrator.value, "--backend", o.backend.value]
     if o.trajectory is not None:
         args += ["--trajectory", o.trajectory.value]
-    if o.q0 is not None:
+    if isinstance(o.q0, str):  # reference: at rest on the reference's start
+        args += ["--q0", o.q0]
+    elif o.q0 is not None:
         args += ["--q0", *[repr(v) for v in o.q0]]
     if o.robust:
         args.append("--robust")

@@ -32,6 +32,7 @@ Format (every key but ``suite`` and ``assemblies`` optional)::
     tasks:
       - default                     # modarm simulate's reference (the paper's on paper_a/b)
       - {name: p2p, reference: quintic}
+      - {name: on_ref, q0: reference}   # start at rest on the reference (default: off it)
       - {name: payload, events: ["payload:t=5,mass=0.5"], assemblies: ["paper_*"]}
     options: {step: auto, integrator: auto, seed: 0, backend: fast, max_error: 6.283}
     rank: max_abs_e                 # the metric the report ranks controllers by
@@ -186,7 +187,8 @@ class TaskEntry:
         trajectory: a joint reference file (.csv / .npz), relative to the suite.
         task: a task-space reference (``modarm simulate --task`` spec).
         interpolation: how a reference file is interpolated (cubic, quintic).
-        q0: the start [rad] (None: the reference's own start).
+        q0: the start [rad], or ``reference``: at rest on the reference's start (None:
+            the case's own start; on the default reference, 0.1 rad off it).
         events: run events as ``modarm simulate --event`` specs.
         allow_overload: run a payload above the arm's rating.
         assemblies: patterns of the assemblies the task applies to (empty: all).
@@ -198,7 +200,7 @@ class TaskEntry:
     trajectory: str | None = None
     task: str | None = None
     interpolation: str = "cubic"
-    q0: tuple[float, ...] | None = None
+    q0: tuple[float, ...] | str | None = None
     events: tuple[str, ...] = ()
     allow_overload: bool = False
     assemblies: tuple[str, ...] = ()
@@ -466,7 +468,9 @@ def _task(r: _Reader, item: object, key: str) -> TaskEntry | None:
     if len(given) > 1:
         r.problem(key, f"give one reference, not {' and '.join(given)}")
     q0 = None
-    if "q0" in m:
+    if m.get("q0") == "reference":  # at rest on the reference's start
+        q0 = "reference"
+    elif "q0" in m:
         vals = r.items(m["q0"], f"{key}.q0")
         nums = [r.number(v, f"{key}.q0[{i}]") for i, v in enumerate(vals)]
         q0 = tuple(nums) if nums and None not in nums else None

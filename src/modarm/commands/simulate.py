@@ -150,13 +150,39 @@ def _reference_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--q0",
-        type=float,
+        type=_q0_value,
         nargs="+",
         default=None,
         metavar="Q",
-        help="initial joint positions q(0) [rad], one per joint (default: the reference's "
-        "start, offset as the case defines)",
+        help="initial joint positions q(0) [rad], one per joint, or 'reference': at rest on "
+        "the reference's start (default: the reference's start, offset as the case defines)",
     )
+
+
+def _q0_value(text: str) -> float | str:
+    """One ``--q0`` value: a number, or the word ``reference``."""
+    from modarm.sim.experiments import ON_REFERENCE
+
+    if text == ON_REFERENCE:
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"'{text}' is neither a number [rad] nor '{ON_REFERENCE}'"
+        ) from None
+
+
+def _q0_option(values: list | None) -> tuple[float, ...] | str | None:
+    """``--q0`` as RunOptions takes it: numbers, or ``reference`` given alone."""
+    from modarm.errors import OptionError
+    from modarm.sim.experiments import ON_REFERENCE
+
+    if values is None or ON_REFERENCE not in values:
+        return None if values is None else tuple(values)
+    if len(values) != 1:
+        raise OptionError("--q0", values, f"allowed: numbers, or '{ON_REFERENCE}' alone")
+    return ON_REFERENCE
 
 
 def _loop_options(parser: argparse.ArgumentParser) -> None:
@@ -277,7 +303,8 @@ def _check_numbers(args: argparse.Namespace, n: int) -> None:
     from modarm.util import validate
 
     validate.finite("--control-period", args.control_period, positive=True)
-    validate.finite_vector("--q0", args.q0, n)
+    q0 = _q0_option(args.q0)
+    validate.finite_vector("--q0", None if isinstance(q0, str) else q0, n)
     validate.finite_vector("--k", args.k, 2)
     validate.finite("--rho", args.rho, positive=True)
     validate.finite("--record-rate", args.record_rate, positive=True)
@@ -307,7 +334,7 @@ def options_from_args(args: argparse.Namespace) -> RunOptions:
         reference_file=ref_file,
         task=args.task,
         interpolation=_interpolation(args),
-        q0=tuple(args.q0) if args.q0 is not None else None,
+        q0=_q0_option(args.q0),
         mode=ControlMode(args.mode),
         control_period=args.control_period,
         backend=Backend(args.backend),

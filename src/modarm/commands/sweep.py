@@ -2,8 +2,9 @@
 
 A shorthand of the benchmark engine (:mod:`modarm.benchmark`): the sweep is the suite
 :func:`sweep_suite` builds (the inventory's generated family x the controllers x the
-ideal profile x the default task), run by :func:`modarm.benchmark.engine.engine_session`
-into its results store; ``--report`` summarises the store by controller and DOF.
+ideal profile x one task, the default reference from rest on it), run by
+:func:`modarm.benchmark.engine.engine_session` into its results store; ``--report``
+summarises the store by controller and DOF.
 
 Example (200 random assemblies, 2 to 7 DOF, paper controller and baselines)::
 
@@ -183,6 +184,9 @@ MAX_ERROR = 3.0
 RECORD_RATE = 1000.0
 """[Hz] of the record each run keeps (metrics are computed at every step regardless)."""
 
+TASK_NAME = "on_reference"
+"""The sweep's one task: the default reference, each run starting at rest on it."""
+
 
 def _check_run(args: argparse.Namespace) -> None:
     """--duration, --dt and --settle, checked before the suite is built (a suite made in
@@ -229,9 +233,10 @@ def _controller_entries(args: argparse.Namespace) -> list:
 def sweep_suite(args: argparse.Namespace):
     """The sweep as a suite of the benchmark engine (:mod:`modarm.benchmark`), and its
     inventory: the inventory's generated family x the controllers x the ideal profile x
-    the default task (``modarm simulate``'s case: the default reference, starting 0.1 rad
-    off it), runs of --duration s, errors after --settle (default half the duration), RK4
-    at --dt or the planned step and integrator, divergence beyond :data:`MAX_ERROR`.
+    one task, :data:`TASK_NAME` (the default reference, starting at rest on it: q0 =
+    ``reference``), runs of --duration s, errors after --settle (default half the
+    duration), RK4 at --dt or the planned step and integrator, divergence beyond
+    :data:`MAX_ERROR`.
 
     Raises:
         SweepConfigError: no --inventory, not exactly one of --count and --enumerate, a
@@ -246,6 +251,7 @@ def sweep_suite(args: argparse.Namespace):
         TaskEntry,
     )
     from modarm.errors import SweepConfigError
+    from modarm.sim.experiments import ON_REFERENCE
     from modarm.sweep.inventory import load_inventory
 
     if not args.inventory:
@@ -261,7 +267,7 @@ def sweep_suite(args: argparse.Namespace):
         assemblies=(AssemblyEntry(str(path), "--inventory", family=family),),
         controllers=tuple(_controller_entries(args)),
         profiles=(ProfileEntry("ideal", "ideal", "the ideal profile"),),
-        tasks=(TaskEntry("default", "the default task"),),
+        tasks=(TaskEntry(TASK_NAME, "the sweep's task", q0=ON_REFERENCE),),
         duration=args.duration,
         settle=args.settle if args.settle is not None else 0.5 * args.duration,
         description=f"modarm sweep of inventory '{inventory.name}'",
@@ -288,8 +294,8 @@ def _announce(prepared, inventory, baselines: bool) -> None:
     base = "; pd and computed_torque with the fair gains" if baselines else ""
     print(
         f"controllers: fuzzy (the paper's law and parameters){base}; errors over "
-        f"t >= {s.settle:g} s of {s.duration:g} s runs (--settle; simulate uses [T/4, T]); "
-        "each run starts as modarm simulate's, 0.1 rad off the reference"
+        f"t >= {s.settle:g} s of {s.duration:g} s runs (--settle; simulate uses [T/4, T]), "
+        "each starting on the reference (simulate: 0.1 rad off it)"
     )
 
 

@@ -33,6 +33,7 @@ from modarm.sim.config import (
     SimulationConfig,
 )
 from modarm.sim.experiments import (
+    ON_REFERENCE,
     Case,
     ControllerChoice,
     ControllerKind,
@@ -65,7 +66,9 @@ class RunOptions:
             :mod:`modarm.tasks.joint_file`; ``--trajectory FILE``).
         task: a task-space path instead (:mod:`modarm.tasks.spec`, solved by IK; ``--task``).
         interpolation: how ``reference_file`` / ``task`` samples are interpolated.
-        q0: (n,) start positions [rad] (None: the case's).
+        q0: (n,) start positions [rad], or ``"reference"``
+            (:data:`~modarm.sim.experiments.ON_REFERENCE`: at rest on y_r(0)); None: the
+            case's.
         mode: continuous or sampled control.
         control_period: the sampled mode's period [s].
         backend: compiled (FAST) or plain Python (REFERENCE).
@@ -95,7 +98,7 @@ class RunOptions:
     reference_file: str | None = None
     task: str | None = None
     interpolation: Interpolation = Interpolation.CUBIC
-    q0: tuple[float, ...] | None = None
+    q0: tuple[float, ...] | str | None = None
     mode: ControlMode = ControlMode.CONTINUOUS
     control_period: float | None = None
     backend: Backend = Backend.FAST
@@ -154,7 +157,8 @@ def file_case(robot, path, options: RunOptions) -> Case:
     ref = load_joint_reference(
         path, robot.plant, interpolation=options.interpolation, duration=options.duration
     )
-    q0 = ref.evaluate(0.0)[0] if options.q0 is None else np.array(options.q0, dtype=float)
+    on_ref = options.q0 is None or options.q0 == ON_REFERENCE
+    q0 = ref.evaluate(0.0)[0] if on_ref else np.array(options.q0, dtype=float)
     return Case(robot.name, robot, ref, q0, np.zeros(robot.plant.n))
 
 
@@ -175,7 +179,7 @@ def task_case(robot, spec: str, options: RunOptions, announce=None):
     from modarm.tasks.ik import IKOptions, solve_path
     from modarm.tasks.spec import build_path, parse_task
 
-    if options.q0 is None:  # the start of the robot's default reference
+    if options.q0 is None or options.q0 == ON_REFERENCE:  # the default reference's start
         q0 = default_case(robot).reference.evaluate(0.0)[0]
     else:
         q0 = np.array(options.q0, dtype=float)

@@ -116,6 +116,9 @@ class Case:
 PAPER_CONFIGS = ("paper_a", "paper_b")
 """The paper's two section IV configurations (``assemblies/<name>.yaml``)."""
 
+ON_REFERENCE = "reference"
+"""A ``q0`` that starts the run at rest on the reference, q(0) = y_r(0) (``--q0 reference``)."""
+
 
 def paper_case(name: str) -> Case:
     """Section IV configuration ``name`` (one of :data:`PAPER_CONFIGS`)."""
@@ -153,8 +156,9 @@ def robot_case(
     ``paper_a`` / ``paper_b``), else :func:`default_case`. PAPER_A / PAPER_B: the paper's
     reference and q(0) = [2, 2] (2 joints only). QUINTIC: rest to rest in half the run
     (at least 0.1 s) from the default reference's start half-way to its upper envelope
-    (inside the joint limits). ``q0`` [rad] (n,) replaces q(0). ``source`` names the robot
-    in error messages (default: its name).
+    (inside the joint limits). ``q0`` [rad] (n,) replaces q(0); :data:`ON_REFERENCE`
+    starts on the reference, q(0) = y_r(0). ``source`` names the robot in error messages
+    (default: its name).
 
     Raises:
         TrajectoryError: a paper reference on a robot without 2 joints, or a q0 of the wrong
@@ -176,7 +180,12 @@ def robot_case(
         y1 = 0.5 * (y0 + case.reference.bounds()[1])
         ref = QuinticPointToPoint(y0, y1, max(duration / 2, 0.1))
         case = Case(case.name, robot, ref, case.q0, case.qd0)
-    if q0 is not None:
+    if isinstance(q0, str):
+        if q0 != ON_REFERENCE:
+            raise TrajectoryError(f"q0 '{q0}' is neither {n} numbers nor '{ON_REFERENCE}'")
+        start = np.array(case.reference.evaluate(0.0)[0], dtype=float)
+        case = Case(case.name, robot, case.reference, start, case.qd0)
+    elif q0 is not None:
         if len(q0) != n:
             raise TrajectoryError(f"--q0 needs {n} values for {what}, got {len(q0)}")
         case = Case(case.name, robot, case.reference, np.array(q0, dtype=float), case.qd0)
