@@ -23,7 +23,7 @@ from modarm.benchmark.store import ResultStore
 from modarm.benchmark.suite import load_suite
 from modarm.cli import main
 from modarm.errors import SuiteError
-from modarm.sweep.runs import RunStatus
+from modarm.sweep.store import RunStatus
 
 pytestmark = pytest.mark.slow
 

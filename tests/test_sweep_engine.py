@@ -20,8 +20,9 @@ import time
 
 import pytest
 
+from modarm.benchmark.engine import connect
 from modarm.errors import SchedulerUnreachableError
-from modarm.sweep.engine import connect, execute_run, run_sweep
+from modarm.sweep.engine import execute_run, run_sweep
 from modarm.sweep.generator import generate_assemblies
 from modarm.sweep.inventory import load_inventory
 from modarm.sweep.runs import ControllerKind, RunParams, RunStatus, RunTask

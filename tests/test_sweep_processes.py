@@ -19,8 +19,9 @@ from pathlib import Path
 import pytest
 from test_sweep_engine import SLOW, _kill_a_busy_worker, _tasks
 
+from modarm.benchmark.engine import connect
 from modarm.sweep.bundle import LibraryBundle
-from modarm.sweep.engine import connect, run_sweep
+from modarm.sweep.engine import run_sweep
 from modarm.sweep.generator import generate_assemblies
 from modarm.sweep.inventory import load_inventory
 from modarm.sweep.runs import RunStatus, RunTask

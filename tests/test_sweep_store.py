@@ -22,9 +22,9 @@ from modarm.sweep.runs import (
     RunStatus,
     RunTask,
     run_key,
-    utc_now,
 )
 from modarm.sweep.store import ResultStore
+from modarm.util.clock import utc_now
 
 SPEC = "name: a\nchain: []\n"  # spec text is opaque to the store
 

@@ -23,7 +23,7 @@ scheduler gives to another worker (after ``distributed.scheduler.allowed-failure
 it is recorded ``failed`` with the ``KilledWorker`` error); nothing is recorded twice (the
 key is the primary key and a ``done`` row is never overwritten); an unreachable scheduler
 raises :class:`~modarm.errors.SchedulerUnreachableError` within the connect timeout
-(:func:`modarm.sweep.engine.connect`, the one Dask connection, re-exported here).
+(:func:`modarm.benchmark.cluster.connect`, the one Dask connection, re-exported here).
 """
 
 from __future__ import annotations
@@ -36,14 +36,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from modarm.benchmark.cells import Cell
+from modarm.benchmark.cluster import DEFAULT_CONNECT_TIMEOUT
+from modarm.benchmark.cluster import connect as connect  # the one Dask connection, re-exported
 from modarm.benchmark.context import ContextPlugin
 from modarm.benchmark.prepare import PreparedSuite
 from modarm.benchmark.store import ResultStore, StoredRun
 from modarm.benchmark.work import TaskOutcome, plan_task, run_task
 from modarm.errors import SuiteError
-from modarm.sweep.engine import DEFAULT_CONNECT_TIMEOUT
-from modarm.sweep.engine import connect as connect  # the one Dask connection, re-exported
-from modarm.sweep.runs import RunStatus, utc_now
+from modarm.sweep.store import RunStatus
+from modarm.util.clock import utc_now
 
 OnRecord = Callable[[Cell, TaskOutcome, int], None]
 

@@ -33,7 +33,7 @@ from modarm.benchmark.cells import Cell
 from modarm.benchmark.metrics import SCALARS
 from modarm.benchmark.prepare import PreparedSuite
 from modarm.benchmark.store import RunRow
-from modarm.sweep.runs import RunStatus
+from modarm.sweep.store import RunStatus
 
 
 @dataclass(frozen=True)

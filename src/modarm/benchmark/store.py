@@ -22,9 +22,10 @@ import json
 from dataclasses import dataclass
 
 from modarm.sweep import store as sweep_store
-from modarm.sweep.runs import RunStatus, check_outcome, utc_now
+from modarm.sweep.store import RunStatus, check_outcome
 from modarm.sweep.store import read_runs as read_runs  # the one reader, re-exported
 from modarm.sweep.store import runs_frame as runs_frame
+from modarm.util.clock import utc_now
 
 SCHEMA_VERSION = "2"
 

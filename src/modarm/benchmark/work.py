@@ -62,7 +62,7 @@ class TaskOutcome:
 
 
 def _now() -> str:
-    from modarm.sweep.runs import utc_now
+    from modarm.util.clock import utc_now
 
     return utc_now()
 

@@ -64,8 +64,10 @@ def _assembly_options(parser: argparse.ArgumentParser) -> None:
 
 def add_dask_options(parser: argparse.ArgumentParser) -> None:
     """--scheduler, --connect-timeout, --workers: the Dask cluster of
-    :func:`modarm.sweep.engine.connect` (modarm sweep, modarm benchmark, modarm study deploy).
+    :func:`modarm.benchmark.cluster.connect` (modarm sweep, modarm benchmark, modarm study deploy).
     """
+    from modarm.benchmark.cluster import DEFAULT_CONNECT_TIMEOUT
+
     parser.add_argument(
         "--scheduler",
         metavar="ADDRESS",
@@ -74,7 +76,7 @@ def add_dask_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--connect-timeout",
         type=float,
-        default=5.0,
+        default=DEFAULT_CONNECT_TIMEOUT,
         metavar="S",
         help="time to wait for --scheduler before giving up [s]",
     )

@@ -16,9 +16,7 @@ Guarantees:
 - nothing is recorded twice: the run key is the primary key and a ``done`` row is
   never overwritten (:meth:`ResultStore.record`);
 - a re-run of the same sweep submits only what is missing (and, on request,
-  what failed);
-- an unreachable scheduler raises :class:`SchedulerUnreachableError` within the
-  connect timeout, before any work is submitted.
+  what failed).
 
 The work function is injected: any picklable callable ``work(task: RunTask) ->
 RunMetrics`` (a module-level function or a :func:`functools.partial` of one).
@@ -31,18 +29,16 @@ import os
 import socket
 import time
 import traceback
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from modarm.errors import SchedulerUnreachableError, SweepConfigError
-from modarm.sweep.runs import RunMetrics, RunResult, RunStatus, RunTask, utc_now
-from modarm.sweep.store import ResultStore
+from modarm.sweep.runs import RunMetrics, RunResult, RunTask
+from modarm.sweep.store import ResultStore, RunStatus
+from modarm.util.clock import utc_now
 
 WorkFunction = Callable[[RunTask], RunMetrics]
 OnRecord = Callable[[RunTask, RunResult, int], None]
 
-DEFAULT_CONNECT_TIMEOUT = 5.0  # [s]
 _TRACEBACK_LINES = 12
 
 
@@ -93,62 +89,6 @@ def execute_run(work: WorkFunction, task: RunTask) -> RunResult:
     )
 
 
-@contextmanager
-def connect(
-    scheduler: str | None = None, *, workers: int = 2, timeout: float = DEFAULT_CONNECT_TIMEOUT
-) -> Iterator[object]:
-    """A Dask client: a new LocalCluster (``workers`` processes, 1 thread each) or ``scheduler``.
-
-    The cluster (if created here) and the client are closed on exit.
-
-    Args:
-        scheduler: address of an existing scheduler ("tcp://host:8786"), or None.
-        workers: number of local worker processes (ignored with ``scheduler``).
-        timeout: connect timeout for ``scheduler`` [s].
-
-    Raises:
-        SchedulerUnreachableError: ``scheduler`` does not answer within ``timeout``.
-        SweepConfigError: ``workers`` < 1.
-    """
-    from distributed import Client, LocalCluster
-
-    if scheduler is None:
-        if workers < 1:
-            raise SweepConfigError(f"--workers must be >= 1, got {workers}")
-        # scheduler and dashboard on loopback only; the dashboard on a free port, so
-        # that several sweeps (or test runs) never fight over 8787
-        cluster = LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address="127.0.0.1:0",
-        )
-        try:
-            client = Client(cluster)
-            try:
-                yield client
-            finally:
-                client.close()
-        finally:
-            cluster.close()
-        return
-    try:
-        client = Client(scheduler, timeout=timeout)
-    except Exception as err:  # noqa: BLE001 - refused, timed out, bad address, or not Dask
-        # (a non-Dask server answering the handshake makes distributed fail in odd ways,
-        # e.g. MemoryError on a garbage frame length): all mean "no scheduler there"
-        raise SchedulerUnreachableError(
-            f"Dask scheduler '{scheduler}' is unreachable within {timeout:g} s "
-            f"({type(err).__name__}: {str(err)[:200]}); start one with `dask scheduler` "
-            "or omit --scheduler to use a local cluster"
-        ) from err
-    try:
-        yield client
-    finally:
-        client.close()
-
-
 @dataclass(frozen=True)
 class SweepOutcome:
     """Counts of one engine call.
@@ -182,7 +122,7 @@ def run_sweep(
         tasks: runs of the sweep (duplicates by key are run once).
         work: picklable work function, ``work(task) -> RunMetrics``.
         store: results database (this client is its only writer).
-        client: a ``distributed.Client`` (see :func:`connect`).
+        client: a ``distributed.Client`` (see :func:`modarm.benchmark.cluster.connect`).
         retry_failed: also resubmit runs recorded as ``failed``.
         on_record: called after each row is written with (task, result, rows written so far).
     """

@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from modarm.errors import SweepConfigError
-from modarm.sweep.runs import RunStatus, public_name
-from modarm.sweep.store import RunRow
+from modarm.sweep.runs import public_name
+from modarm.sweep.store import RunRow, RunStatus
 
 DEFAULT_TOLERANCE = 0.05  # [rad] max error after settling that counts as "converged"
 

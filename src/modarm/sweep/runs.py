@@ -8,17 +8,16 @@ parameters is the same run in every sweep, on every machine.
 
 from __future__ import annotations
 
-import enum
 import hashlib
 import json
 import math
 from dataclasses import asdict, dataclass, field
-from datetime import datetime, timezone
 from typing import Any
 
 from modarm.control.kind import ControllerKind
 from modarm.errors import SweepConfigError
 from modarm.sweep.bundle import LibraryBundle
+from modarm.sweep.store import RunStatus, check_outcome
 
 SWEEP_NAMES: dict[ControllerKind, str] = {
     ControllerKind.FUZZY: "paper",
@@ -68,13 +67,6 @@ def controller_from_name(name: str) -> ControllerKind | str:
         + ", ".join(SWEEP_NAMES.values())
         + f", {PLUGIN_PREFIX}NAME"
     )
-
-
-class RunStatus(enum.Enum):
-    """How a run ended: ``DONE`` produced metrics (possibly a diverged run), ``FAILED`` raised."""
-
-    DONE = "done"
-    FAILED = "failed"
 
 
 @dataclass(frozen=True)
@@ -234,23 +226,6 @@ class RunMetrics:
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
-
-
-def utc_now() -> str:
-    """Current time, ISO 8601 UTC with microseconds."""
-    return datetime.now(timezone.utc).isoformat(timespec="microseconds")
-
-
-def check_outcome(key: str, status: RunStatus, metrics: object, error: str | None) -> None:
-    """A DONE run has metrics, a FAILED one an error text (a result or a stored row).
-
-    Raises:
-        SweepConfigError: they do not agree, naming the run by its key.
-    """
-    if status is RunStatus.DONE and metrics is None:
-        raise SweepConfigError(f"run {key[:12]}: a DONE result needs metrics")
-    if status is RunStatus.FAILED and not error:
-        raise SweepConfigError(f"run {key[:12]}: a FAILED result needs an error text")
 
 
 @dataclass(frozen=True)

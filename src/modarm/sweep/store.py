@@ -19,6 +19,7 @@ opened (empty for its rows), so every database of this schema opens in either st
 from __future__ import annotations
 
 import dataclasses
+import enum
 import json
 import sqlite3
 from collections.abc import Iterable
@@ -26,7 +27,28 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from modarm.errors import SweepConfigError
-from modarm.sweep.runs import RunResult, RunStatus, RunTask, controller_name, utc_now
+from modarm.util.clock import utc_now
+
+
+class RunStatus(enum.Enum):
+    """How a run ended (the ``status`` column): ``DONE`` produced metrics (possibly a
+    diverged run), ``FAILED`` raised."""
+
+    DONE = "done"
+    FAILED = "failed"
+
+
+def check_outcome(key: str, status: RunStatus, metrics: object, error: str | None) -> None:
+    """A DONE run has metrics, a FAILED one an error text (a result or a stored row).
+
+    Raises:
+        SweepConfigError: they do not agree, naming the run by its key.
+    """
+    if status is RunStatus.DONE and metrics is None:
+        raise SweepConfigError(f"run {key[:12]}: a DONE result needs metrics")
+    if status is RunStatus.FAILED and not error:
+        raise SweepConfigError(f"run {key[:12]}: a FAILED result needs an error text")
+
 
 SCHEMA_VERSION = "1"
 """Version of :data:`SCHEMA` (a store with added columns has its own, higher one)."""
@@ -223,8 +245,9 @@ class ResultStore:
 
     # --- writing ------------------------------------------------------------------------------
 
-    def record(self, task: RunTask, result: RunResult) -> bool:
-        """Write the result of one sweep run and commit; True if a row was written.
+    def record(self, task, result) -> bool:
+        """Write the result of one sweep run (a ``RunTask`` and its ``RunResult``) and
+        commit; True if a row was written.
 
         A ``done`` row already present is left as it is (returns False); a
         ``failed`` row is replaced.
@@ -239,7 +262,7 @@ class ResultStore:
             "key": task.key,
             "assembly": task.assembly,
             "dof": task.dof,
-            "controller": controller_name(task.params.controller),
+            "controller": json.loads(task.params.to_json())["controller"],
             "spec_yaml": task.spec_yaml,
             "params_json": task.params.to_json(),
             "status": result.status.value,
