@@ -1,33 +1,31 @@
-"""The sweep on a separately started ``dask scheduler`` and two ``dask worker`` processes.
+"""``modarm sweep --scheduler ADDRESS`` on a separately started ``dask scheduler`` and two
+``dask worker`` processes.
 
-Scheduler and workers are real subprocesses on loopback, the workers in another
-working directory with ``MODARM_MODULES`` pointing at a folder that does not exist:
-they can only build the assemblies from the module library that travels with each
-task. One worker is SIGKILLed mid-sweep (the helper of the LocalCluster test): every
-run is still recorded exactly once.
+Scheduler and workers are real subprocesses on loopback, the workers in another working
+directory with ``MODARM_MODULES`` pointing at a folder that does not exist: they can only
+build the assemblies from the module library the suite's context carries to each worker
+once. One worker is SIGKILLed mid-sweep: every cell is still recorded exactly once, and
+the command run again on the same cluster finds every cell already in the database.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 import pytest
-from test_sweep_engine import SLOW, _kill_a_busy_worker, _tasks
 
-from modarm.benchmark.engine import connect
-from modarm.sweep.bundle import LibraryBundle
-from modarm.sweep.engine import run_sweep
-from modarm.sweep.generator import generate_assemblies
-from modarm.sweep.inventory import load_inventory
-from modarm.sweep.runs import RunStatus, RunTask
-from modarm.sweep.store import ResultStore
-from modarm.sweep.work import reference_work
-from modarm.util.paths import INVENTORIES_DIR, MODULES_DIR
+from modarm.benchmark.engine import engine_session
+from modarm.benchmark.prepare import prepare_suite
+from modarm.cli import main
+from modarm.commands import sweep as sweep_command
+from modarm.sweep.store import RunStatus
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 DASK = str(Path(sys.executable).with_name("dask"))  # the `dask` command of this environment
@@ -35,9 +33,9 @@ DASK = str(Path(sys.executable).with_name("dask"))  # the `dask` command of this
 
 def _env(tmp: Path) -> dict[str, str]:
     env = {k: v for k, v in os.environ.items() if not k.startswith("MODARM_")}
-    # this checkout's modarm (as an installed package would be) and, for the kill helper
-    # that client.run ships by reference, this tests folder
-    env["PYTHONPATH"] = os.pathsep.join([SRC, str(Path(__file__).resolve().parent)])
+    if "MODARM_CACHE_DIR" in os.environ:  # the compiled drivers, not the module library
+        env["MODARM_CACHE_DIR"] = os.environ["MODARM_CACHE_DIR"]
+    env["PYTHONPATH"] = SRC  # this checkout's modarm (as an installed package would be)
     env["MODARM_MODULES"] = str(tmp / "no-library-here")
     env["DASK_DISTRIBUTED__WORKER__DAEMON"] = "False"
     return env
@@ -94,45 +92,42 @@ def cluster(tmp_path):
         log.close()
 
 
-def _connected(client, n: int, timeout: float = 120.0) -> None:
-    client.wait_for_workers(n, timeout=timeout)
+ARGV = (
+    "--inventory", "default", "--count", "6", "--seed", "7", "--baselines",
+    "--duration", "0.6", "--settle", "0.3", "--connect-timeout", "30",
+)  # fmt: skip
 
 
 @pytest.mark.slow
-def test_sweep_on_separate_processes_survives_a_worker_kill(tmp_path, cluster):
+def test_sweep_on_separate_processes_survives_a_worker_kill(tmp_path, cluster, capsys):
     address, procs = cluster
-    bundle = LibraryBundle.from_directory(MODULES_DIR)
-    inv = load_inventory(INVENTORIES_DIR / "default.yaml")
-    plain = _tasks(generate_assemblies(inv, 12, seed=7), SLOW)
-    tasks = [RunTask(t.assembly, t.dof, t.spec_yaml, t.params, bundle) for t in plain]
+    parser = argparse.ArgumentParser()
+    sweep_command.add_arguments(parser)
+    args = parser.parse_args([*ARGV, "--scheduler", address])
+    prep = prepare_suite(sweep_command.sweep_suite(args)[0])
+    n = len(prep.cells)
+    assert n == 18
     db = tmp_path / "sweep.sqlite"
-    killed: dict[str, object] = {}
-    with connect(address, timeout=30) as client, ResultStore(db) as store:
-        _connected(client, 2)
-        cwd = client.run(os.getcwd)
-        assert set(cwd.values()) == {str(tmp_path / "workers")}
+    killed: list[int] = []
+    with engine_session(db, address, timeout=30) as session:
+        client = session.client
+        client.wait_for_workers(2, timeout=120)
+        assert set(client.run(os.getcwd).values()) == {str(tmp_path / "workers")}
 
-        # without the bundle a worker has no library: the run fails, naming the folder
-        with ResultStore(tmp_path / "probe.sqlite") as probe_store:
-            assert run_sweep(plain[:1], reference_work, probe_store, client).failed == 1
+        def kill_one_worker(cell, outcome, recorded):
+            if recorded < 3 or killed:
+                return
+            busy = [w for w, tasks in client.processing().items() if tasks]
+            for pid in client.run(os.getpid, workers=busy[:1]).values():
+                os.kill(pid, signal.SIGKILL)
+                killed.append(pid)
 
-        def kill_one_worker(task, result, recorded):
-            if recorded == 3 and not killed:
-                killed.update(_kill_a_busy_worker(client, tmp_path / "killed.json"))
-
-        outcome = run_sweep(tasks, reference_work, store, client, on_record=kill_one_worker)
-        assert killed and killed["keys"], "no worker was killed mid-run"
-        assert (outcome.total, outcome.recorded, outcome.done, outcome.failed) == (12, 12, 12, 0)
-        rows = store.rows()
-        assert sorted(r.key for r in rows) == sorted(t.key for t in tasks)
-        assert all(r.status is RunStatus.DONE for r in rows)
-        inflight = {k.removeprefix("modarm-run-") for k in killed["keys"]}
-        for r in rows:
-            if r.key in inflight:
-                assert not r.worker.endswith(f":{killed['pid']}")
-        assert sum(p.poll() is not None for p in procs[1:]) == 1  # exactly one worker died
-        again = run_sweep(tasks, reference_work, store, client)
-        assert (again.skipped, again.recorded) == (12, 0) and store.count() == 12
-    with ResultStore(tmp_path / "probe.sqlite") as probe_store:
-        (row,) = probe_store.rows()
-    assert "no-library-here" in row.error
+        outcome, rows = session.run(prep, on_record=kill_one_worker)
+    assert killed, "no worker was busy when the third cell landed"
+    assert (outcome.total, outcome.recorded, outcome.done, outcome.failed) == (n, n, n, 0)
+    assert sorted(rows) == sorted(c.key for c in prep.cells)
+    assert all(r.status is RunStatus.DONE for r in rows.values())
+    assert sum(p.poll() is not None for p in procs[1:]) == 1  # exactly one worker died
+    capsys.readouterr()
+    assert main(["sweep", *ARGV, "--scheduler", address, "--db", str(db)]) == 0
+    assert f"{n} runs: {n} already in {db}, 0 recorded" in capsys.readouterr().out
