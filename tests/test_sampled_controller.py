@@ -69,6 +69,7 @@ def test_record_holds_every_per_joint_number_and_the_tables_are_them(case):
     assert rec["name"] == "fuzzy_sampled"
     assert rec["profile"]["name"] == "hebi" and rec["bound"] == "segment"
     assert sorted(rec["design"]["options"]["elements"]) == [
+        "adaptation_cap",
         "adaptation_scale",
         "anti_windup",
         "boundary_layer",
@@ -79,15 +80,17 @@ def test_record_holds_every_per_joint_number_and_the_tables_are_them(case):
     z0 = ctrl.initial_state().reshape(ctrl.n, -1)
     tab = ctrl.tables()
     for i, j in enumerate(rec["design"]["joints"]):
-        for key in ("r", "rho", "kp", "kd", "mu_bar", "g_floor", "theta_g0", "eta_scale"):
+        keys = ("r", "rho", "kp", "kd", "mu_bar", "g_floor", "theta_g0", "eta_scale")
+        for key in (*keys, "eta_scale_f", "fhat_gain_max"):
             assert math.isfinite(j[key]), key
+        assert j["eta_scale_f"] == min(j["eta_scale"], j["fhat_gain_max"] / 5.0)
         g = tab.gains[i]
         assert g[L.G_R] == j["r"]
         assert g[L.G_K1] + g[L.G_P12] / g[L.G_R] == pytest.approx(j["kp"], rel=1e-12)
         assert g[L.G_K2] + g[L.G_P22] / g[L.G_R] == pytest.approx(j["kd"], rel=1e-12)
         assert g[L.G_PROJECTION] == 1.0 and g[L.G_G_MIN] == j["g_floor"]
         p = ControllerParams()
-        assert g[L.G_ETA_F] == pytest.approx(p.eta_f * j["eta_scale"], rel=1e-15)
+        assert g[L.G_ETA_F] == pytest.approx(p.eta_f * j["eta_scale_f"], rel=1e-15)
         assert g[L.G_ETA_P] == pytest.approx(p.eta_p * j["eta_scale"], rel=1e-15)
         assert g[L.G_ETA_G] == p.eta_g
         assert tab.layer[i] == j["layer_c"] and tab.limit[i] == j["anti_windup_limit"]

@@ -5,7 +5,8 @@ Oracles: the eigenvalues of the loop's transition matrix (numpy), built by
 :func:`~modarm.sampled.local_loop.loop_matrix` from the exact one-period flow; the
 closed-form bound (3) of the note; the paper's M(q) of configuration a (its 4 digits).
 Tolerances: "just inside / outside" is 1e-4 relative in mu; the spectral radius must then be
-on its side of 1 (the distance of a simple root from the unit circle is O(1e-4) there).
+on its side of 1 (the distance of a simple root from the unit circle is O(1e-4) there). The
+theta_f integral's bound K_max (bisected to 1e-6): 0.99 K_max stable, 1.01 K_max unstable.
 """
 
 from __future__ import annotations
@@ -26,13 +27,16 @@ from modarm.sampled.design import (
     SampledDesign,
     design,
     design_joint,
+    linear_part,
     paper_period,
 )
 from modarm.sampled.inertia import InertiaBound, coupling_number, local_inertia
 from modarm.sampled.local_loop import (
     DriveTiming,
+    IntegralAction,
     SampledDesignError,
     a_max,
+    integral_gain_max,
     loop_matrix,
     mu_max,
     spectral_radius,
@@ -184,7 +188,8 @@ def test_design_reduces_to_the_paper_as_the_period_goes_to_zero():
     for t in (1e-5, 1e-6, 1e-7):
         j = design_joint(PAPER, JointDrive(0.1233, math.inf, DriveTiming(t)))
         assert (j.r, j.rho, j.kp, j.kd) == (PAPER.r, PAPER.rho, *PAPER.fair_gains())
-        assert j.theta_g0 == PAPER.theta0 and j.eta_scale == 1.0
+        assert j.theta_g0 == PAPER.theta0 and j.eta_scale == 1.0 and j.eta_scale_f == 1.0
+        assert j.fhat_gain_max > 1e3 * PAPER.eta_f  # the cap is far from binding
         # phi = n_phi (1 + d) p_22 kappa_bar T_s p_hat / (m g_hat): proportional to T_s
         assert j.layer_c == pytest.approx(2.0 * 2.0 * PAPER.p[1, 1] * 5.0 * t / 0.1233, rel=1e-12)
         ratios.append(j.g_floor / t)
@@ -207,13 +212,20 @@ def test_elements_are_switchable_and_named():
         None,
         None,
     )
-    assert bare.eta_scale == 1.0 and bare.theta_g0 == PAPER.theta0
+    assert bare.eta_scale == bare.eta_scale_f == 1.0 and bare.theta_g0 == PAPER.theta0
+    assert bare.fhat_gain_max is None
+    uncapped = design_joint(
+        PAPER, drive, SampledDesign(elements=DEFAULT_ELEMENTS - {Element.ADAPTATION_CAP})
+    )
+    assert uncapped.eta_scale_f == uncapped.eta_scale == full.eta_scale
+    assert uncapped.fhat_gain_max is None and full.fhat_gain_max is not None
     pred = design_joint(
         PAPER, drive, SampledDesign(elements=DEFAULT_ELEMENTS | {Element.PREDICTION})
     )
     assert pred.predict and pred.timing.predict
     rec = full.to_dict()
     assert rec["timing"]["velocity_filter"] == 2e-3 and rec["g_floor"] == full.g_floor
+    assert rec["eta_scale_f"] == full.eta_scale_f and rec["fhat_gain_max"] == full.fhat_gain_max
 
 
 def test_bad_input_is_named():
@@ -260,3 +272,99 @@ def test_an_assembly_beyond_the_coupling_allowance_breaks_the_design_until_it_is
     assert np.any(default > 1.0)
     assert np.all(kappa[default > 1.0] > SampledDesign().coupling)
     assert np.all(radii(10.0) < 1.0)
+
+
+# --- the theta_f law as an integral state: K_max and the cap on eta_f ------------------------
+
+INDUSTRIAL = DriveTiming(1e-3, torque_lag=2e-4, velocity_filter=5e-4)
+"""The `industrial` profile's drive at 1 kHz: delay, 0.2 ms lag, 0.5 ms velocity filter."""
+
+
+def _augmented_by_hand(timing, kp, kd, mu, k, p12, p22):
+    """The loop with F built from the frozen loop alone (no IntegralAction): the effect of
+    w -> w + c is the column of a unit e (the law reads e directly, w = -kp e - ...), the
+    sensed ed is read off the k_d derivative, and F+ = F + T K s is appended."""
+    a0 = loop_matrix(timing, kp, kd, mu)
+    v = -(loop_matrix(timing, kp + 1.0, kd, mu) - a0)[:, 0]  # d(next state) / d w
+    ded = -(loop_matrix(timing, kp, kd + 1.0, mu) - a0)
+    row = int(np.argmax(np.abs(v)))
+    ed_row = ded[row] / v[row]  # ed as the law reads it, a row over the state
+    e_row = np.zeros(a0.shape[0])
+    e_row[0] = 1.0
+    n = a0.shape[0]
+    out = np.zeros((n + 1, n + 1))
+    out[:n, :n] = a0
+    out[:n, n] = -v
+    out[n, :n] = timing.period * k * (p12 * e_row + p22 * ed_row)
+    out[n, n] = 1.0
+    return out
+
+
+@pytest.mark.parametrize("timing", [DELAY, HEBI, INDUSTRIAL], ids=["delay", "hebi", "industrial"])
+def test_integral_state_is_the_frozen_loop_with_w_minus_f(timing):
+    """loop_matrix with IntegralAction equals the frozen loop with F appended by hand (1e-12)."""
+    kp, kd, p12, p22, mu, k = 254.0, 135.0, 2.2, 0.67, 1.7, 3.0e4
+    got = loop_matrix(timing, kp, kd, mu, IntegralAction(k, p12, p22))
+    want = _augmented_by_hand(timing, kp, kd, mu, k, p12, p22)
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+    # K = 0: the frozen loop's eigenvalues and F's own z = 1
+    zero = np.sort_complex(
+        np.linalg.eigvals(loop_matrix(timing, kp, kd, mu, IntegralAction(0, 1, 1)))
+    )
+    frozen = np.sort_complex(np.append(np.linalg.eigvals(loop_matrix(timing, kp, kd, mu)), 1.0))
+    np.testing.assert_allclose(zero, frozen, atol=1e-9)
+
+
+CAP_CASES = [
+    ("example:so101", 5, HEBI),  # the gripper: 1.6e-5 kg.m^2, no armature
+    ("hebi_A-2085-06", 5, INDUSTRIAL),  # a HEBI wrist, friction-dominated, 4e-6 kg.m^2
+    ("paper_a", 1, DELAY),  # the paper's second link, true velocity
+    ("improv_6dof", 0, HEBI),  # rotor-dominated
+]
+
+
+def _model(name):
+    if name.startswith("example:"):
+        from modarm.assembly.example_robots import load_example_robot
+
+        return load_example_robot(name.split(":", 1)[1]).model
+    return load_robot(ASSEMBLIES_DIR / f"{name}.yaml").model
+
+
+@pytest.mark.parametrize("name, joint, timing", CAP_CASES, ids=[c[0] for c in CAP_CASES])
+def test_integral_bound_against_the_spectral_radius_and_the_cap(name, joint, timing):
+    """K_max of a joint's design: the loop with F (the layer's slope, mu = 1 / (m g_min), the
+    joint's own worst gain at its floor) is stable at 0.99 K_max and not at 1.01 K_max; and
+    eta_f's scale is min(the adaptation scale, K_max / eta_f), eta_p's the scale."""
+    m = float(local_inertia(_model(name))[joint])
+    j = design_joint(PAPER, JointDrive(m, math.inf, timing))
+    lin = linear_part(PAPER.k, PAPER.q, j.r, j.rho)
+    assert (lin.kp, lin.kd) == (j.kp, j.kd)
+    slope = j.g_floor / j.layer_c  # p_hat / phi at g_hat = g_min, in acceleration units
+    kp, kd = lin.kp + lin.p12 * slope, lin.kd + lin.p22 * slope
+    mu = 1.0 / (m * j.g_floor)
+    k_max = j.fhat_gain_max
+    assert 0.0 < k_max < math.inf
+    assert k_max == pytest.approx(
+        integral_gain_max(timing, kp, kd, lin.p12, lin.p22, mu), rel=1e-12
+    )
+
+    def radius(k):
+        return spectral_radius(timing, kp, kd, mu, IntegralAction(k, lin.p12, lin.p22))
+
+    assert radius(0.99 * k_max) < 1.0 < radius(1.01 * k_max), (name, k_max)
+    assert j.eta_scale_f == min(j.eta_scale, k_max / PAPER.eta_f)
+    assert PAPER.eta_f * j.eta_scale_f <= k_max
+
+
+def test_the_cap_binds_on_so101s_light_joints_under_hebi():
+    """so101 under `hebi` (every joint's floor at 1 / m_i, so mu = 1): K_max = 3.31e4, the
+    cap 6.6e3 binds on the four joints whose scale 1 / m_i exceeds it, not on the two
+    heavy ones (1019, 872)."""
+    m = local_inertia(_model("example:so101"))
+    joints = design(PAPER, [JointDrive(float(mi), math.inf, HEBI) for mi in m]).joints
+    for mi, j in zip(m, joints, strict=True):
+        assert 1.0 / (mi * j.g_floor) == pytest.approx(1.0, rel=1e-3)
+        assert j.fhat_gain_max == pytest.approx(3.31e4, rel=2e-3)
+    capped = [j.eta_scale_f < j.eta_scale for j in joints]
+    assert capped == [True, False, False, True, True, True]

@@ -11,6 +11,9 @@
   re-measured here so the test can fail if the premise changes); the design never
   diverges; and its max |e| after settling stays within 3x its own continuous-time ideal
   run (``design_ideal[hebi]``: the same numbers, profile ``ideal``), the issue's stated bar.
+* example:so101 under ``hebi``: the design within 3x its continuous-time run and never beyond
+  its torque limit; without ``ADAPTATION_CAP`` (the theta_f law's integral beyond the joint's
+  K_max on the gripper) it is not (docs/sampled_design.md, sections 4 and 8).
 """
 
 from __future__ import annotations
@@ -113,3 +116,29 @@ def test_guarantees_on_a_sampled_run_term_by_term():
     assert w.margin == pytest.approx(w.two_v_t0 + w.rho2_int_w2 - w.lhs, rel=1e-12, abs=1e-12)
     assert 0.0 <= w.inside_residual_set <= 1.0
     assert rep.rho == max(j.rho for j in ctrl.design.joints) > ctrl.params.rho  # raised r_i
+
+
+def test_the_adaptation_cap_keeps_so101_within_its_continuous_time_error_under_hebi():
+    from modarm.benchmark.prepare import prepare_suite
+    from modarm.sampled.design import DEFAULT_ELEMENTS, Element
+
+    name = "example:so101"
+    prepared = prepare_suite(deploy.load_deploy_suite(assemblies=(name,)))
+    robot = prepared.assembly(name)
+    cells = {(c.profile, c.controller): c for c in prepared.cells}
+
+    def run(profile, controller, **params):
+        opts = cells[(profile, controller)].options
+        if params:
+            extra = tuple(params.items())
+            opts = dataclasses.replace(opts, controller_params=opts.controller_params + extra)
+        return deploy.run_options(robot.robot, opts, robot.source.stem)
+
+    ideal = run(deploy.IDEAL, "design_ideal[hebi]")
+    design = run("hebi", "design")
+    row = deploy.DeployRow(name, "hebi", {"design": design}, ideal)
+    assert row.holds and row.within_ideal and design.over_limit == 0.0, (design, ideal)
+    uncapped = "+".join(sorted(e.value for e in DEFAULT_ELEMENTS - {Element.ADAPTATION_CAP}))
+    before = run("hebi", "design", elements=uncapped)
+    assert before.tracked and before.max_e > deploy.IDEAL_FACTOR * ideal.max_e, before
+    assert before.over_limit > 0.0

@@ -3,7 +3,8 @@
 The law is the paper's (eq. 10-14, 26-29: :func:`modarm.control.law.joint_law`, called
 unchanged), with per-joint numbers from :func:`modarm.sampled.design.design`
 (docs/sampled_design.md): r_i, rho_i and P_i (``HIGH_GAIN``), the projection floor g_min,i
-and theta_g's start value (``GAIN_FLOOR``), eta_f, eta_p scaled (``ADAPTATION_SCALE``), and
+and theta_g's start value (``GAIN_FLOOR``), eta_p scaled by eta_scale_i and eta_f by
+eta_scale_f,i (``ADAPTATION_SCALE``, capped by ``ADAPTATION_CAP``), and
 two elements the kernel adds around the paper's law:
 
 * boundary layer (``BOUNDARY_LAYER``, layer_c_i > 0): with phi_i = layer_c_i p_hat_i /
@@ -299,7 +300,7 @@ class SampledFuzzyController(DecentralizedLaw):
         rows = np.empty((self.n, L.GAINS_SIZE))
         for i, j in enumerate(self.design.joints):
             g = gains_row(self.joint_params(i))
-            g[L.G_ETA_F] *= j.eta_scale
+            g[L.G_ETA_F] *= j.eta_scale_f
             g[L.G_ETA_P] *= j.eta_scale
             if j.g_floor is not None:
                 base = g[L.G_G_MIN] if g[L.G_PROJECTION] != 0.0 else 0.0
@@ -310,8 +311,8 @@ class SampledFuzzyController(DecentralizedLaw):
 
     def law_constants(self):
         """The per-joint constants the guarantees read (:mod:`modarm.hinf.constants`): P_i of
-        eq. (30) at r_i, rho_i; rho_i; eta_f and eta_p scaled, eta_g the paper's; the paper's
-        bases and Q (the design keeps them)."""
+        eq. (30) at r_i, rho_i; rho_i; eta_f and eta_p scaled (each by its own factor), eta_g
+        the paper's; the paper's bases and Q (the design keeps them)."""
         from modarm.control.joint import JointController
         from modarm.hinf.constants import LawConstants
 
@@ -321,7 +322,7 @@ class SampledFuzzyController(DecentralizedLaw):
             np.array([np.asarray(self.joint_params(i).p, dtype=float) for i in range(self.n)]),
             np.asarray(prm.q, dtype=float),
             np.array([j.rho for j in js], dtype=float),
-            np.array([prm.eta_f * j.eta_scale for j in js]),
+            np.array([prm.eta_f * j.eta_scale_f for j in js]),
             np.full(self.n, float(prm.eta_g)),
             np.array([prm.eta_p * j.eta_scale for j in js]),
             JointController(prm),

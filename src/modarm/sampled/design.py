@@ -26,6 +26,13 @@ default, this is a named variant of it):
   (eq. 30 needs r_i <= 2 rho_i^2) and the residual set of eq. (43) grows by rho_i / rho.
 * ``ADAPTATION_SCALE``: eta_f and eta_p times g_hat_i(0) / theta_0 (>= 1): the adaptive
   torques f_hat / g_hat and p_hat / g_hat then move at the paper's rate.
+* ``ADAPTATION_CAP``: eta_f's scale at most K_max,i / eta_f, so that the theta_f law (27),
+  an integral action on s_i of gain K = eta_f eta_scale_f,i |xi_f|^2 (|xi_f|^2 <= 1), keeps
+  the joint's own loop stable: eta_scale_f,i = min(eta_scale_i, K_max,i / eta_f), K_max,i
+  = :func:`fhat_gain_max` (:func:`~modarm.sampled.local_loop.integral_gain_max` of the loop
+  with the layer's slope at mu = 1 / (m_i g_min,i), the joint's own largest normalised
+  input gain at its floor; 1 where ``HIGH_GAIN`` sets the floor at 1 / m_i). eta_p keeps
+  its scale.
 * ``BOUNDARY_LAYER``: sgn(s_i) p_hat_i -> sat(s_i / phi_i) p_hat_i with
   phi_i = layer_c_i p_hat_i / g_hat_i, layer_c_i = n_phi (1 + d) p_22 kappa_bar T_s / m_i
   (d = 1 with the delay): n_phi times the width the relay cannot resolve in a sampled loop;
@@ -37,7 +44,8 @@ default, this is a named variant of it):
 
 As T_s -> 0 (docs section 6): mu_bar ~ a_max / (k_d T_s) -> inf, so r_i = r_paper (below
 :func:`paper_period`), g_min,i = kappa_bar / (m_i mu_bar) -> 0 linearly in T_s,
-g_hat_i(0) = theta_0 and the adaptation scale 1 once g_min,i <= theta_0, the layer width
+g_hat_i(0) = theta_0 and the adaptation scale 1 once g_min,i <= theta_0, K_max,i -> inf
+(the continuous-time loop with the integral is stable for every K), the layer width
 at a given g_hat, p_hat -> 0 linearly in T_s, the prediction's correction -> 0: the
 paper's parameters.
 """
@@ -52,7 +60,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from modarm.sampled.local_loop import DriveTiming, SampledDesignError, a_max, spectral_radius
+from modarm.sampled.local_loop import (
+    DriveTiming,
+    SampledDesignError,
+    a_max,
+    integral_gain_max,
+    spectral_radius,
+)
 
 
 class Element(enum.Enum):
@@ -61,6 +75,7 @@ class Element(enum.Enum):
     GAIN_FLOOR = "gain_floor"
     HIGH_GAIN = "high_gain"
     ADAPTATION_SCALE = "adaptation_scale"
+    ADAPTATION_CAP = "adaptation_cap"
     BOUNDARY_LAYER = "boundary_layer"
     PREDICTION = "prediction"
     ANTI_WINDUP = "anti_windup"
@@ -224,6 +239,20 @@ def budget(lin: LinearPart, timing: DriveTiming, opts: SampledDesign) -> float:
     return lo * (1.0 - opts.margin)
 
 
+@functools.lru_cache(maxsize=1024)
+def fhat_gain_max(
+    lin: LinearPart, timing: DriveTiming, opts: SampledDesign, mu_bar: float, mu: float
+) -> float:
+    """K_max: the largest gain K = eta_f eta_scale_f |xi_f|^2 of the theta_f law (27), an
+    integral action on s_i (:class:`~modarm.sampled.local_loop.IntegralAction`), with which
+    the joint's loop (the law's linear part at ``lin`` and the layer's slope designed for
+    ``mu_bar``) is stable at input gain ``mu`` [1/s^3 in acceleration units per unit s];
+    :func:`~modarm.sampled.local_loop.integral_gain_max`, 1e-6 relative."""
+    slope = _layer_slope(lin, timing, mu_bar, opts)
+    kp, kd = lin.kp + lin.p12 * slope, lin.kd + lin.p22 * slope
+    return integral_gain_max(timing, kp, kd, lin.p12, lin.p22, mu)
+
+
 @dataclass(frozen=True)
 class JointDesign:
     """The design of one joint.
@@ -234,7 +263,11 @@ class JointDesign:
         mu_bar: the budget: worst-case normalised input gain the loop holds.
         g_floor: g_min,i (None: ``GAIN_FLOOR`` off).
         theta_g0: g_hat_i(0) (the start value of every theta_g entry).
-        eta_scale: factor on eta_f and eta_p (1: ``ADAPTATION_SCALE`` off).
+        eta_scale: factor on eta_p (1: ``ADAPTATION_SCALE`` off).
+        eta_scale_f: factor on eta_f: eta_scale, at most fhat_gain_max / eta_f with
+            ``ADAPTATION_CAP``.
+        fhat_gain_max: K_max,i, the largest theta_f integral gain eta_f eta_scale_f the
+            joint's loop holds (:func:`fhat_gain_max`; None: ``ADAPTATION_CAP`` off).
         layer_c: phi_i = layer_c p_hat / g_hat [same units as s] (None: layer off).
         predict: the one-step prediction is on.
         anti_windup_limit: tau_max,i for the anti-windup (None: off).
@@ -250,6 +283,8 @@ class JointDesign:
     g_floor: float | None
     theta_g0: float
     eta_scale: float
+    eta_scale_f: float
+    fhat_gain_max: float | None
     layer_c: float | None
     predict: bool
     anti_windup_limit: float | None
@@ -260,7 +295,7 @@ class JointDesign:
     def to_dict(self) -> dict:
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         out["timing"] = dataclasses.asdict(self.timing)
-        for k in ("mu_bar", "anti_windup_limit"):
+        for k in ("mu_bar", "anti_windup_limit", "fhat_gain_max"):
             if out[k] is not None and not math.isfinite(out[k]):
                 out[k] = None
         return out
@@ -351,6 +386,17 @@ def design_joint(base, drive: JointDrive, opts: SampledDesign | None = None) -> 
     if not high_on and floor_on is False and mu < opts.coupling / (m * theta0):
         guarantee = "none: the paper's parameters exceed the budget of this drive"
     eta_scale = max(1.0, theta_g0 / theta0) if opts.has(Element.ADAPTATION_SCALE) else 1.0
+    eta_scale_f, k_max = eta_scale, None
+    if opts.has(Element.ADAPTATION_CAP):
+        # the joint's own largest normalised gain: plant gain <= 1 / m_i, g_hat >= its floor
+        g_low = g_floor if g_floor is not None and g_floor > 0.0 else theta0
+        mu_own = 1.0 / (m * g_low)
+        try:
+            k_max = fhat_gain_max(lin, timing, opts, mu, mu_own)
+        except SampledDesignError:  # the frozen loop itself fails there: nothing to cap
+            guarantee += f"; adaptation cap: none (the loop fails at mu = {mu_own:g} without F)"
+        else:
+            eta_scale_f = min(eta_scale, k_max / base.eta_f)
     layer_c = None
     if opts.has(Element.BOUNDARY_LAYER):
         d = 1.0 if timing.delay else 0.0
@@ -365,6 +411,8 @@ def design_joint(base, drive: JointDrive, opts: SampledDesign | None = None) -> 
         g_floor=g_floor,
         theta_g0=theta_g0,
         eta_scale=eta_scale,
+        eta_scale_f=eta_scale_f,
+        fhat_gain_max=k_max,
         layer_c=layer_c,
         predict=timing.predict,
         anti_windup_limit=limit,

@@ -25,6 +25,13 @@ z^3 - 2 z^2 + (1 + a + beta/2) z + (beta/2 - a), beta = rho_r a, and the Jury co
 reduce to (for rho_r <= 0.4)
 
     0 < a < a_max(rho_r) = (4 - 6 rho_r) / (2 - rho_r)^2,          a_max(0) = 1.
+
+The theta_f law (27) as one more state (docs/sampled_design.md, section 4): with xi_f frozen
+over a period, f_hat_i moves by eta_f,i |xi_f|^2 s_i per unit time and enters the law's
+command as w_i -> w_i - f_hat_i, an integral action on s_i. :class:`IntegralAction` adds
+its state F (blocks of n) to :func:`loop_matrix`: F_{k+1} = F_k + T_s K s_k,
+w_k -> w_k - F_k, s_k = p_12 e_k + p_22 ed_k on the values the law reads;
+:func:`integral_gain_max` is the largest K the loop holds.
 """
 
 from __future__ import annotations
@@ -141,15 +148,42 @@ def _flow(timing: DriveTiming, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return phi, gamma
 
 
-def loop_matrix(timing: DriveTiming, kp: float, kd: float, g: object) -> np.ndarray:
+@dataclass(frozen=True)
+class IntegralAction:
+    """The theta_f law (27) in the fast loop: F+ = F + T_s K s, w -> w - F.
+
+    Args:
+        gain: K = eta_f eta_scale_f |xi_f|^2 >= 0 [1/s^2 per unit s per s: F is in the law's
+            acceleration units, rad/s^2], the same for every joint of the loop.
+        p12, p22: s = p_12 e + p_22 ed (eq. 12, 26).
+    """
+
+    gain: float
+    p12: float
+    p22: float
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.gain) and self.gain >= 0.0):
+            raise SampledDesignError("gain", self.gain, "an integral gain K >= 0")
+
+
+def loop_matrix(
+    timing: DriveTiming,
+    kp: float,
+    kd: float,
+    g: object,
+    integral: IntegralAction | None = None,
+) -> np.ndarray:
     """The transition matrix of the loop from one control instant to the next.
 
     State (blocks of n, in this order, those that exist): e, ed, the lag's torque, the
-    command waiting one period, the filtered velocity estimate, the last sensed e.
+    command waiting one period, the filtered velocity estimate, the last sensed e, and
+    the integral F of ``integral`` (its eigenvalue is 1 at K = 0: F is then constant).
 
     Args:
         kp, kd: the law's gains k_p [1/s^2], k_d [1/s] (acceleration units).
         g: G = M^-1 diag(1 / g_hat), shape (n, n), or a scalar mu (one joint).
+        integral: the theta_f law as one more state (None: frozen, the budget's loop).
     """
     g = np.atleast_2d(np.asarray(g, dtype=float))
     n = g.shape[0]
@@ -158,6 +192,7 @@ def loop_matrix(timing: DriveTiming, kp: float, kd: float, g: object) -> np.ndar
     blocks = ["e", "ed"] + (["tau"] if lag else [])
     blocks += ["pending"] if timing.delay else []
     blocks += ["vf", "eprev"] if diff else []
+    blocks += ["F"] if integral is not None else []
     at = {b: slice(k * n, (k + 1) * n) for k, b in enumerate(blocks)}
     dim = n * len(blocks)
     phi, gamma = _flow(timing, g)
@@ -178,6 +213,10 @@ def loop_matrix(timing: DriveTiming, kp: float, kd: float, g: object) -> np.ndar
         p = x[at["pending"]]
         e, ed = e + t * ed + 0.5 * t * t * p, ed + t * p
     w = -(kp * e + kd * ed)
+    if integral is not None:
+        f = x[at["F"]]
+        w = w - f
+        out[at["F"]] = f + t * integral.gain * (integral.p12 * e + integral.p22 * ed)
     if timing.delay:
         target = x[at["pending"]]
         out[at["pending"]] = w
@@ -187,9 +226,16 @@ def loop_matrix(timing: DriveTiming, kp: float, kd: float, g: object) -> np.ndar
     return out
 
 
-def spectral_radius(timing: DriveTiming, kp: float, kd: float, g: object) -> float:
+def spectral_radius(
+    timing: DriveTiming,
+    kp: float,
+    kd: float,
+    g: object,
+    integral: IntegralAction | None = None,
+) -> float:
     """max |eig| of :func:`loop_matrix` (< 1: the linearised loop is stable)."""
-    return float(np.abs(np.linalg.eigvals(loop_matrix(timing, kp, kd, g))).max())
+    a = loop_matrix(timing, kp, kd, g, integral)
+    return float(np.abs(np.linalg.eigvals(a)).max())
 
 
 def mu_max(timing: DriveTiming, kp: float, kd: float, *, rel_tol: float = 1e-6) -> float:
@@ -217,6 +263,60 @@ def mu_max(timing: DriveTiming, kp: float, kd: float, *, rel_tol: float = 1e-6) 
     while stable(hi):
         lo, hi = hi, hi * 1.25
         if hi > 1e6 / (kd * t):
+            return math.inf
+    while hi - lo > rel_tol * lo:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+    return lo
+
+
+INTEGRAL_REL_TOL = 1e-6
+"""Relative tolerance of :func:`integral_gain_max` on K (its bisection's bracket)."""
+
+
+def integral_gain_max(
+    timing: DriveTiming,
+    kp: float,
+    kd: float,
+    p12: float,
+    p22: float,
+    mu: float = 1.0,
+    *,
+    rel_tol: float = INTEGRAL_REL_TOL,
+) -> float:
+    """K_max: the largest integral gain K with the one-joint loop with :class:`IntegralAction`
+    stable (spectral radius < 1) at input gain ``mu``.
+
+    Doubles K from K_0 = 1e-6 k_p until the loop is unstable, then bisects that first
+    crossing to ``rel_tol`` relative (the returned K is the stable end: radius < 1 there,
+    >= 1 at K (1 + rel_tol)); inf if still stable at 1e12 K_0. At K = 0 the state F adds
+    the eigenvalue z = 1; for K > 0 small it moves inside the unit circle wherever the
+    frozen loop is stable and p_12 > 0 (F is then a negative feedback on e), so the scan
+    starts stable.
+
+    Args:
+        kp, kd: the loop's gains (acceleration units; with the layer's slope if it is on).
+        p12, p22: s = p_12 e + p_22 ed.
+        mu: the input gain G of the one joint (> 0).
+
+    Raises:
+        SampledDesignError: the loop is unstable at K_0 (the gains fail without F).
+    """
+    if not (math.isfinite(mu) and mu > 0.0):
+        raise SampledDesignError("mu", mu, "an input gain > 0")
+
+    def stable(k: float) -> bool:
+        return spectral_radius(timing, kp, kd, mu, IntegralAction(k, p12, p22)) < 1.0
+
+    k0 = 1e-6 * kp
+    if not stable(k0):
+        raise SampledDesignError(
+            "k_p, k_d", (kp, kd), f"gains whose loop is stable at mu = {mu:g} without F"
+        )
+    lo, hi = k0, 2.0 * k0
+    while stable(hi):
+        lo, hi = hi, 2.0 * hi
+        if hi > 1e12 * k0:
             return math.inf
     while hi - lo > rel_tol * lo:
         mid = 0.5 * (lo + hi)
