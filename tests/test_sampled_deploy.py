@@ -7,7 +7,10 @@ a design is made for, and the table's bars.
 * a suite controller's ``profiles:`` patterns restrict the cells it runs in (and one that
   matches no profile is an error naming the entry);
 * the shipped suite: every assembly x (3 drives x 5 controllers + 3 continuous-time runs);
-* the bars of a row, on hand-made entries (each decided by its own definition).
+* the bars of a row, on hand-made entries (each decided by its own definition);
+* kappa_m of an assembly over its cell's reference against an independent computation (the
+  generalised eigenvalues of (diag(m), M(q)) by scipy, M by Pinocchio's CRBA), and the mark of a
+  row beyond kappa_bar.
 """
 
 from __future__ import annotations
@@ -108,6 +111,45 @@ def _entry(e, over=0.0, div=None):
     return deploy.Entry("done", e, over, div)
 
 
+def test_kappa_m_over_the_reference_against_an_independent_computation():
+    import pinocchio as pin
+    from scipy.linalg import eigh
+
+    from modarm.benchmark.prepare import prepare_suite
+    from modarm.sim.experiments import robot_case
+
+    prepared = prepare_suite(deploy.load_deploy_suite(assemblies=("paper_a",)))
+    a = prepared.assembly("paper_a")
+    got = deploy.suite_couplings(prepared)
+    assert set(got) == {"paper_a"}
+    kappa, bar = got["paper_a"]
+    assert bar == 5.0
+    model = a.robot.model
+    m = np.array([1 / 30 + 4 * 0.15**2, 0.1233])  # paper_a's own segments (the paper's M)
+    ref = robot_case(a.robot, None, 10.0, source="paper_a").reference  # the paper's reference
+    want = 0.0
+    for t in np.linspace(0.0, 10.0, deploy.COUPLING_SAMPLES):
+        mass = pin.crba(model, model.createData(), ref.evaluate(t)[0])
+        mass = np.triu(mass) + np.triu(mass, 1).T
+        want = max(want, float(eigh(np.diag(m), mass, eigvals_only=True).max()))
+    assert kappa == pytest.approx(want, rel=1e-3)  # m to the paper's 4 digits
+    assert 4.0 < kappa < bar
+
+
+def test_a_row_beyond_the_coupling_allowance_is_marked():
+    ok = deploy.DeployRow("a", "hebi", {"design": _entry(0.04)}, _entry(0.02), (2.5, 5.0))
+    beyond = deploy.DeployRow(
+        "b", "hebi", {"design": _entry(None, div=2.2)}, _entry(0.1), (9.94, 5.0)
+    )
+    assert (ok.beyond_allowance, beyond.beyond_allowance) == (False, True)
+    text = deploy.table_markdown([ok, beyond])
+    assert "| a | hebi | 2.5 |" in text and "| b | hebi | **9.94** > 5 |" in text
+    assert "kappa_m > kappa_bar (the design's assumption does not hold): b" in (
+        deploy.bars_summary([ok, beyond])
+    )
+    assert deploy.DeployRow("c", "hebi", {}, _entry(0.1)).beyond_allowance is None
+
+
 def test_the_bars_of_a_row():
     def row(design, ideal, ct):
         cells = {"design": design, deploy.CT_MODEL_ERROR: ct}
@@ -145,7 +187,8 @@ def test_per_joint_constants_reduce_to_the_papers():
     design = SampledFuzzyController(case.reference, case.robot.plant, "hebi")
     c = law_constants(design)
     for i, j in enumerate(design.design.joints):
-        assert c.rho[i] == j.rho and c.eta_f[i] == 5.0 * j.eta_scale
+        assert c.rho[i] == j.rho and c.eta_f[i] == 5.0 * j.eta_scale_f
+        assert c.eta_p[i] == 100.0 * j.eta_scale
         np.testing.assert_array_equal(c.p[i], design.joint_params(i).p)
 
 

@@ -15,6 +15,10 @@ command spent beyond its torque limit, and the three bars of the design:
 * max |e| <= :data:`IDEAL_FACTOR` x its own continuous-time max |e|;
 * max |e| <= :data:`TRACKING_BAR` wherever computed torque on the +20 % model is within it.
 
+:func:`coupling_of` is an assembly's kappa_m = max_k lambda_max(M(y_r(t_k))^-1 diag(m)) over
+the cell's reference (the design's one global assumption, kappa_m <= kappa_bar,
+docs/sampled_design.md section 3); a row beyond it is marked.
+
 :func:`rotor_rows` is the HEBI kits' reflected-inertia sensitivity: the suite's own cells
 (same options, composed by :func:`~modarm.sim.composition.compose_run` as every cell is)
 on the kit whose actuators carry N^2 J_m (:func:`modarm.sampled.drives.with_hebi_rotors`).
@@ -45,6 +49,50 @@ IDEAL_FACTOR = 3.0
 
 CT_MODEL_ERROR = "ct_mass+20%"
 """The suite controller that decides where :data:`TRACKING_BAR` applies."""
+
+COUPLING_SAMPLES = 201
+"""Reference samples (evenly spaced over [0, duration], both ends) of :func:`coupling_of`."""
+
+
+def coupling_of(robot, options, source: str | None = None, samples: int = COUPLING_SAMPLES):
+    """kappa_m of a cell: max over ``samples`` evenly spaced t_k in [0, duration] of
+    lambda_max(M(y_r(t_k))^-1 diag(m)) (:func:`~modarm.sampled.inertia.coupling_number`),
+    y_r the cell's reference (:func:`~modarm.sim.composition.reference_case`), m the local
+    inertia bounds of the cell's ``bound`` parameter (default ``segment``:
+    :func:`~modarm.sampled.inertia.local_inertia`).
+
+    Returns:
+        (kappa_m, kappa_bar): kappa_bar the cell's ``coupling`` parameter (default
+        :class:`~modarm.sampled.design.SampledDesign`'s).
+    """
+    import numpy as np
+
+    from modarm.sampled.design import SampledDesign
+    from modarm.sampled.inertia import InertiaBound, coupling_number, local_inertia
+    from modarm.sim.composition import reference_case
+
+    params = dict(options.controller_params)
+    bound = InertiaBound(str(params.get("bound", InertiaBound.SEGMENT.value)))
+    bar = float(params.get("coupling", SampledDesign().coupling))
+    case, opts, _ = reference_case(robot, options, source=source)
+    plant = robot.plant
+    m = local_inertia(plant.model, bound)
+    ts = np.linspace(0.0, float(opts.duration), samples)
+    kappa = max(coupling_number(plant.mass_matrix(case.reference.evaluate(t)[0]), m) for t in ts)
+    return float(kappa), bar
+
+
+def suite_couplings(prepared, controller: str = "design") -> dict[str, tuple[float, float]]:
+    """assembly -> (kappa_m, kappa_bar) (:func:`coupling_of`) of its first ``controller``
+    cell (the reference and the design's options are those of every drive's cell)."""
+    by_name = prepared.assemblies.by_name()
+    out: dict[str, tuple[float, float]] = {}
+    for cell in prepared.cells:
+        if cell.controller != controller or cell.assembly in out:
+            continue
+        a = by_name[cell.assembly]
+        out[cell.assembly] = coupling_of(a.robot, cell.options, a.source.stem)
+    return out
 
 
 def suite_path():
@@ -169,12 +217,22 @@ class DeployRow:
     Attributes:
         assembly, drive: the names. cells: controller -> :class:`Entry` (:data:`COLUMNS`).
         ideal: the design's continuous-time run (``design_ideal[DRIVE]`` under ``ideal``).
+        coupling: (kappa_m, kappa_bar) of the assembly (:func:`coupling_of`; None: not
+            computed).
     """
 
     assembly: str
     drive: str
     cells: dict
     ideal: Entry
+    coupling: tuple[float, float] | None = None
+
+    @property
+    def beyond_allowance(self) -> bool | None:
+        """kappa_m > kappa_bar: the design's assumption does not hold (None: unknown)."""
+        if self.coupling is None:
+            return None
+        return self.coupling[0] > self.coupling[1]
 
     @property
     def design(self) -> Entry:
@@ -208,16 +266,18 @@ class DeployRow:
         return self.design.tracked and self.design.max_e <= TRACKING_BAR
 
 
-def deploy_rows(entries: dict) -> list[DeployRow]:
-    """One :class:`DeployRow` per assembly x drive present in ``entries``, in suite order."""
+def deploy_rows(entries: dict, couplings: dict | None = None) -> list[DeployRow]:
+    """One :class:`DeployRow` per assembly x drive present in ``entries``, in suite order,
+    with the assembly's (kappa_m, kappa_bar) from ``couplings`` (:func:`suite_couplings`)."""
     order = list(dict.fromkeys(a for a, _, _ in entries))
+    couplings = couplings or {}
     out = []
     for a in order:
         for d in DRIVES:
             cells = {c: entries[(a, d, c)] for c in COLUMNS if (a, d, c) in entries}
             if cells:
                 ideal = entries.get((a, IDEAL, f"design_ideal[{d}]"), MISSING)
-                out.append(DeployRow(a, d, cells, ideal))
+                out.append(DeployRow(a, d, cells, ideal, couplings.get(a)))
     return out
 
 
@@ -225,19 +285,28 @@ def _mark(v: bool | None) -> str:
     return "" if v is None else ("yes" if v else "**no**")
 
 
+def _coupling_text(row: DeployRow) -> str:
+    """``2.71``; ``**9.9** > 5`` beyond the allowance; ``-`` not computed."""
+    if row.coupling is None:
+        return "-"
+    kappa, bar = row.coupling
+    return f"**{kappa:.3g}** > {bar:g}" if row.beyond_allowance else f"{kappa:.3g}"
+
+
 def table_markdown(rows: list[DeployRow]) -> str:
-    """The table: one line per assembly x drive; cells ``max |e| [rad] (time beyond the
-    torque limit [s])``; the design's bars (yes / **no** / blank where not applicable)."""
+    """The table: one line per assembly x drive; kappa_m (bold where it exceeds kappa_bar);
+    cells ``max |e| [rad] (time beyond the torque limit [s])``; the design's bars (yes /
+    **no** / blank where not applicable)."""
     head = (
-        "| assembly | drive | "
+        "| assembly | drive | kappa_m | "
         + " | ".join(COLUMNS)
         + " | design, continuous | holds | <= 3x cont. | <= 0.05 where ct +20 % is |"
     )
-    lines = [head, "|" + " --- |" * (len(COLUMNS) + 6)]
+    lines = [head, "|" + " --- |" * (len(COLUMNS) + 7)]
     for r in rows:
         cells = [r.cells.get(c, MISSING).text() for c in COLUMNS]
         lines.append(
-            f"| {r.assembly} | {r.drive} | "
+            f"| {r.assembly} | {r.drive} | {_coupling_text(r)} | "
             + " | ".join(cells)
             + f" | {r.ideal.text()} | {_mark(r.holds)} | {_mark(r.within_ideal)} "
             f"| {_mark(r.meets_bar)} |"
@@ -265,6 +334,12 @@ def bars_summary(rows: list[DeployRow]) -> str:
         if bad:
             line += " (not: " + ", ".join(bad) + ")"
         out.append(line)
+    beyond = list(dict.fromkeys(r.assembly for r in rows if r.beyond_allowance))
+    if any(r.coupling is not None for r in rows):
+        out.append(
+            "- kappa_m > kappa_bar (the design's assumption does not hold): "
+            + (", ".join(beyond) if beyond else "none")
+        )
     return "\n".join(out)
 
 

@@ -5,7 +5,8 @@ Runs the shipped suite ``benchmarks/deploy-v1.yaml`` with the benchmark engine (
 report), then writes ``DIR/deploy.md``: the deployment table of
 :mod:`modarm.sampled.deploy` (per assembly x drive at 1 kHz with the one-period delay: max
 |e| after settling and the time at the torque limit of every controller, the design's
-continuous-time run, and its three bars), and the HEBI kits' reflected-inertia
+continuous-time run, its three bars, and the assembly's kappa_m against the design's
+kappa_bar), and the HEBI kits' reflected-inertia
 sensitivity (the suite's ``hebi`` cells on the kits with N^2 J_m, for each ``--hebi-rotor``
 J_m), and prints them.
 """
@@ -101,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
     with ResultStore(db) as store:
         rows = store.rows(c.key for c in prepared.cells)
     entries = deploy.suite_entries(prepared, rows)
-    table = deploy.deploy_rows(entries)
+    table = deploy.deploy_rows(entries, deploy.suite_couplings(prepared))
     text = [
         f"# {suite.name}: the paper's law on real drives",
         "",
