@@ -109,15 +109,16 @@ def test_mat_reads_back(run, tmp_path):
 
 
 def test_sweep_table_reads_back(tmp_path):
-    from test_sweep_store import _done, _failed, _task  # the sweep store's own rows
+    from test_sweep_store import row  # the store's own rows
 
-    from modarm.sweep.store import ResultStore, read_runs
+    from modarm.benchmark.store import ResultStore
+    from modarm.sweep.store import RunStatus, read_runs
 
     db = tmp_path / "sweep.sqlite"
     with ResultStore(db) as store:
         for name, err in (("a", False), ("b", True), ("c", False)):
-            task = _task(name)
-            store.record(task, _failed(task) if err else _done(task, max_error=0.1 + len(name)))
+            failed = RunStatus.FAILED if err else RunStatus.DONE
+            store.write(row(name, status=failed, max_error=0.1 + len(name)))
         frame = store.to_dataframe()
     assert len(frame) == 3
     ro = read_runs(db)

@@ -187,3 +187,34 @@ def test_q0_reference_is_a_suite_task_and_a_simulate_option(tmp_path):
     case = robot_case(robot, None, 1.0, "reference", source="paper_b")
     np.testing.assert_array_equal(case.q0, case.reference.evaluate(0.0)[0])
     assert robot_case(robot, None, 1.0, None, source="paper_b").q0.tolist() == [2.0, 2.0]
+
+
+def test_a_computed_torque_cell_follows_the_linear_error_dynamics(tiny):
+    """Computed torque cancels M, C, G and friction exactly: e'' + Kd e' + Kp e = 0 with
+    e(0) = 0 and e'(0) = -yd_r(0) (the sweep's run starts at rest on the reference), so
+    e(t) = e'(0) (exp(s1 t) - exp(s2 t)) / (s1 - s2), s1,2 the roots of s^2 + Kd s + Kp;
+    the cell's max |e| and RMS e over [0.5, 1] s (every step of RK4 at 1e-4 s) are those."""
+    from modarm.control import GainSet, baseline_gains
+    from modarm.control.trajectories import default_reference
+
+    parser = argparse.ArgumentParser()
+    sweep_command.add_arguments(parser)
+    argv = ["--inventory", str(tiny), "--count", "2", "--seed", "1", "--baselines"]
+    args = parser.parse_args([*argv, "--duration", "1.0", "--settle", "0.5", "--dt", "1e-4"])
+    suite, _ = sweep_command.sweep_suite(args)
+    prepared = prepare_suite(dataclasses.replace(suite, controllers=suite.controllers[2:]))
+    assert [c.name for c in prepared.controllers] == ["ct"]
+    kp, kd = baseline_gains(GainSet.FAIR)
+    s1, s2 = np.roots([1.0, kd, kp])
+    t = np.arange(5000, 10001) * 1e-4  # the metrics use every step of the window
+    robots = {a.name: a.robot for a in prepared.assemblies.assemblies}
+    cells = _run_cells(prepared).values()
+    assert len(cells) == 2
+    for cell, m in cells:
+        plant = robots[cell.assembly].plant
+        ref = default_reference(plant.lower_limits, plant.upper_limits, amplitude=0.3, margin=0.1)
+        ed0 = -ref.evaluate(0.0)[1]
+        e = np.real(np.outer((np.exp(s1 * t) - np.exp(s2 * t)) / (s1 - s2), ed0))
+        assert not m["diverged"] and (m["step"], m["integrator"]) == (1e-4, "rk4")
+        assert m["max_abs_e"] == pytest.approx(np.abs(e).max(), rel=1e-5)
+        assert m["rms_e"] == pytest.approx(np.sqrt(np.mean(e**2)), rel=1e-5)

@@ -11,9 +11,9 @@ params_json the run's canonical parameters, metrics_json every metric
 (:mod:`modarm.benchmark.metrics`). Each row is committed as its run finishes, by the one
 writer (the client), so a killed client or worker loses at most the runs in flight.
 
-A database written by a sweep (schema 1) opens as it is: the six columns are added, empty
-for its rows, and its keys are unchanged, so it resumes; a benchmark database opens in the
-sweep's store too (the sweep writes its 18 columns and leaves the six empty).
+A database of schema 1 (the sweep's former engine wrote them) opens as it is: the six
+columns are added, empty for its rows; a benchmark database opens in the schema's own
+store too (:class:`modarm.sweep.store.ResultStore`, which reads the 18 columns).
 """
 
 from __future__ import annotations
@@ -115,9 +115,9 @@ class RunRow(sweep_store.RunRow):
 
 
 class ResultStore(sweep_store.ResultStore):
-    """The benchmark's results database: the sweep's store (:class:`modarm.sweep.store.
-    ResultStore`, whose :meth:`record` writes a sweep run here too) with
-    :data:`ADDED_COLUMNS`, :meth:`write` for a cell and :class:`RunRow` rows.
+    """The benchmark's results database: the schema's store (:class:`modarm.sweep.store.
+    ResultStore`) with :data:`ADDED_COLUMNS`, :meth:`write` for a cell and :class:`RunRow`
+    rows.
 
     Args:
         path: SQLite file; parent folders are created.

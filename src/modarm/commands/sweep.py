@@ -301,41 +301,27 @@ def _announce(prepared, inventory, baselines: bool) -> None:
     )
 
 
-def _former_rows(db: Path) -> int:
-    """Rows of ``db`` written by the sweep's former engine (no ``suite`` column value):
-    their keys are not a suite's, so they are not resumed (0 when there is no file)."""
-    import sqlite3
-
-    if not db.is_file():
-        return 0
-    try:
-        con = sqlite3.connect(f"{db.resolve().as_uri()}?mode=ro", uri=True)
-        try:
-            cols = [r[1] for r in con.execute("PRAGMA table_info(runs)")]
-            where = " WHERE suite IS NULL" if "suite" in cols else ""
-            return int(con.execute(f"SELECT COUNT(*) FROM runs{where}").fetchone()[0])
-        finally:
-            con.close()
-    except sqlite3.DatabaseError:
-        return 0  # not a results database: the store names it when it opens
-
-
 def _tolerance(args: argparse.Namespace) -> float:
     return REPORT_TOLERANCE if args.tolerance is None else args.tolerance
 
 
 def _report(db: Path, plot: str | None, tolerance: float) -> None:
+    from modarm.benchmark.report import (
+        dof_error_histogram,
+        dof_summary,
+        dof_table,
+        markdown_table,
+    )
     from modarm.errors import SweepConfigError
-    from modarm.sweep.report import format_table, plot_error_histogram, summary_rows
     from modarm.sweep.store import ResultStore
 
     if not db.is_file():
         raise SweepConfigError("results database not found; run a sweep first", source=str(db))
     with ResultStore(db) as store:
         rows = store.rows()
-    print(format_table(summary_rows(rows, tolerance=tolerance), tolerance=tolerance))
+    print(markdown_table(dof_table(dof_summary(rows, tolerance), tolerance)), end="")
     out = Path(plot) if plot else db.with_name(f"{db.stem}_errors.png")
-    print(f"wrote {plot_error_histogram(rows, out)}")
+    print(f"wrote {dof_error_histogram(rows, out)}")
 
 
 def check_needs(args: argparse.Namespace) -> None:
@@ -367,7 +353,9 @@ def run(args: argparse.Namespace) -> int:
     suite, inventory = sweep_suite(args)
     prepared = prepare_suite(suite)  # every name and assembly checked here, nothing runs
     _announce(prepared, inventory, args.baselines)
-    former = _former_rows(db)
+    from modarm.sweep.store import rows_without_suite
+
+    former = rows_without_suite(db)
     if former:
         print(
             f"note: {db} holds {former} run(s) of the former sweep engine; their keys are not "

@@ -1,10 +1,10 @@
 """Which controller family a run uses: the one :class:`ControllerKind` of the project.
 
 The CLI (``modarm simulate --controller``), the experiments (:mod:`modarm.sim.experiments`),
-the studio and the sweep (:mod:`modarm.sweep.runs`) all use this enum. The sweep stores
-its own names for the members in its run keys and databases
-(:data:`modarm.sweep.runs.SWEEP_NAMES`), so databases written before the two former enums
-were merged still open and resume.
+the studio and the benchmark's suites (the sweep is one) all use this enum; a results
+database keeps the names the sweep's former engine stored for two members (``paper``,
+``computed_torque``), which its report reads as these
+(:data:`modarm.benchmark.report.FORMER_NAMES`).
 """
 
 from __future__ import annotations

@@ -1,8 +1,10 @@
-"""Reconfiguration sweeps: the same controller on many assemblies, on Dask.
+"""Reconfiguration sweeps: the same controller on many assemblies.
 
 Data path (each stage is a module you can call on its own):
 
-    inventory (``inventory.py``) -> assemblies (``generator.py``) -> run tasks
-    (``runs.py``) -> Dask engine (``engine.py``, work functions in ``work.py``)
-    -> SQLite store (``store.py``) -> summary table and histogram (``report.py``)
+    inventory (``inventory.py``) -> assemblies (``generator.py``) with their module
+    library (``bundle.py``) -> the SQLite results schema and store (``store.py``)
+
+The runs themselves are a suite of the benchmark engine (:mod:`modarm.benchmark`,
+``modarm sweep``: :func:`modarm.commands.sweep.sweep_suite`).
 """

@@ -2,7 +2,7 @@
 
 The database is a plain SQLite file (stdlib :mod:`sqlite3`, WAL journal), so it
 opens with the ``sqlite3`` command-line shell or any SQLite client. The primary
-key is the run key (:func:`modarm.sweep.runs.run_key`; a benchmark cell's key); a
+key is the run key (a benchmark cell's :attr:`~modarm.benchmark.cells.Cell.key`); a
 ``done`` row is never overwritten, a ``failed`` row is replaced when the run is retried
 and succeeds (``INSERT ... ON CONFLICT(key) DO UPDATE ... WHERE status = 'failed'``,
 :func:`upsert_sql`), so a run is recorded at most once whatever the engine resubmits.
@@ -27,7 +27,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from modarm.errors import SweepConfigError
-from modarm.util.clock import utc_now
 
 
 class RunStatus(enum.Enum):
@@ -112,9 +111,6 @@ def upsert_sql(columns: Iterable[str]) -> str:
         + ", ".join(f"{c} = excluded.{c}" for c in cols if c != "key")
         + " WHERE runs.status = 'failed'"
     )
-
-
-_UPSERT = upsert_sql(COLUMNS)
 
 
 def open_database(
@@ -245,41 +241,6 @@ class ResultStore:
 
     # --- writing ------------------------------------------------------------------------------
 
-    def record(self, task, result) -> bool:
-        """Write the result of one sweep run (a ``RunTask`` and its ``RunResult``) and
-        commit; True if a row was written.
-
-        A ``done`` row already present is left as it is (returns False); a
-        ``failed`` row is replaced.
-        """
-        if result.key != task.key:
-            raise SweepConfigError(
-                f"result key {result.key[:12]} does not belong to task {task.key[:12]} "
-                f"('{task.assembly}')"
-            )
-        m = result.metrics
-        row = {
-            "key": task.key,
-            "assembly": task.assembly,
-            "dof": task.dof,
-            "controller": json.loads(task.params.to_json())["controller"],
-            "spec_yaml": task.spec_yaml,
-            "params_json": task.params.to_json(),
-            "status": result.status.value,
-            "max_error": None if m is None else m.max_error,
-            "rms_error": None if m is None else m.rms_error,
-            "peak_torque": None if m is None else m.peak_torque,
-            "diverged": None if m is None else int(m.diverged),
-            "metrics_json": None if m is None else json.dumps(m.to_dict(), sort_keys=True),
-            "error": result.error,
-            "wall_time": result.wall_time,
-            "worker": result.worker,
-            "started_at": result.started_at,
-            "finished_at": result.finished_at,
-            "recorded_at": utc_now(),
-        }
-        return self._write(_UPSERT, tuple(row[c] for c in COLUMNS))
-
     def _write(self, statement: str, values: tuple) -> bool:
         with self._conn:
             cur = self._conn.execute(statement, values)
@@ -355,3 +316,23 @@ def read_runs(path: str | Path):
         raise SweepConfigError(f"'{p}' is not a results database: {err}") from err
     finally:
         conn.close()
+
+
+def rows_without_suite(path: str | Path) -> int:
+    """Rows of the results database at ``path`` that no suite wrote (their ``suite``
+    column empty, or a database without that column: rows of the sweep's former engine,
+    whose keys are no cell's), opened read-only; 0 when there is no file or it is not a
+    results database (the store names that when it opens it)."""
+    p = Path(path)
+    if not p.is_file():
+        return 0
+    try:
+        conn = sqlite3.connect(f"{p.resolve().as_uri()}?mode=ro", uri=True, timeout=30.0)
+        try:
+            have = [r[1] for r in conn.execute("PRAGMA table_info(runs)")]
+            where = " WHERE suite IS NULL" if "suite" in have else ""
+            return int(conn.execute(f"SELECT COUNT(*) FROM runs{where}").fetchone()[0])
+        finally:
+            conn.close()
+    except sqlite3.DatabaseError:
+        return 0
