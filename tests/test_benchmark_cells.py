@@ -19,11 +19,10 @@ import pytest
 from modarm.benchmark import run_benchmark
 from modarm.benchmark.engine import connect, run_suite
 from modarm.benchmark.prepare import prepare_suite
-from modarm.benchmark.store import ResultStore
+from modarm.benchmark.store import ResultStore, RunStatus
 from modarm.benchmark.suite import load_suite
 from modarm.cli import main
 from modarm.errors import SuiteError
-from modarm.sweep.store import RunStatus
 
 pytestmark = pytest.mark.slow
 

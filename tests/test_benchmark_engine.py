@@ -27,10 +27,9 @@ import pytest
 
 from modarm.benchmark.engine import connect, engine_session, run_suite
 from modarm.benchmark.prepare import prepare_suite
-from modarm.benchmark.store import ResultStore
+from modarm.benchmark.store import ResultStore, RunStatus
 from modarm.benchmark.suite import load_suite
 from modarm.errors import SchedulerUnreachableError
-from modarm.sweep.store import RunStatus
 
 LAWS = '''\
 import os

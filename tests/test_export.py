@@ -109,10 +109,9 @@ def test_mat_reads_back(run, tmp_path):
 
 
 def test_sweep_table_reads_back(tmp_path):
-    from test_sweep_store import row  # the store's own rows
+    from test_benchmark_store import row  # the store's own rows
 
-    from modarm.benchmark.store import ResultStore
-    from modarm.sweep.store import RunStatus, read_runs
+    from modarm.benchmark.store import ResultStore, RunStatus, read_runs
 
     db = tmp_path / "sweep.sqlite"
     with ResultStore(db) as store:

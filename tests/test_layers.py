@@ -27,7 +27,7 @@ LAYERS: tuple[frozenset[str], ...] = tuple(
         "actuation",  # actuators and sensors: module data -> profile -> packed arrays, laws
         "sim",  # the closed loop (compiled driver, batch, step plan, composition of a run)
         "hinf sweep",  # on runs: the H-infinity check of one run; the sweep over assemblies
-        "benchmark",  # suites of runs on Dask (the sweep's run status and store schema)
+        "benchmark",  # suites of runs on Dask, the results store (its one schema)
         "studies",  # reproduction, attenuation, robustness: many runs, one report (the
         # robustness study is suites of the benchmark engine; benchmark imports no study)
         "sampled",  # the sampled-data design of the law (a plugin controller, loaded by name);

@@ -23,9 +23,9 @@ import pytest
 
 from modarm.benchmark.engine import engine_session
 from modarm.benchmark.prepare import prepare_suite
+from modarm.benchmark.store import RunStatus
 from modarm.cli import main
 from modarm.commands import sweep as sweep_command
-from modarm.sweep.store import RunStatus
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 DASK = str(Path(sys.executable).with_name("dask"))  # the `dask` command of this environment

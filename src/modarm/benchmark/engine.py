@@ -40,10 +40,9 @@ from modarm.benchmark.cluster import DEFAULT_CONNECT_TIMEOUT
 from modarm.benchmark.cluster import connect as connect  # the one Dask connection, re-exported
 from modarm.benchmark.context import ContextPlugin
 from modarm.benchmark.prepare import PreparedSuite
-from modarm.benchmark.store import ResultStore, StoredRun
+from modarm.benchmark.store import ResultStore, RunStatus, StoredRun
 from modarm.benchmark.work import TaskOutcome, plan_task, run_task
 from modarm.errors import SuiteError
-from modarm.sweep.store import RunStatus
 from modarm.util.clock import utc_now
 
 OnRecord = Callable[[Cell, TaskOutcome, int], None]

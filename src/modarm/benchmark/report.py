@@ -34,8 +34,7 @@ import numpy as np
 from modarm.benchmark.cells import Cell
 from modarm.benchmark.metrics import SCALARS
 from modarm.benchmark.prepare import PreparedSuite
-from modarm.benchmark.store import RunRow
-from modarm.sweep.store import RunStatus
+from modarm.benchmark.store import RunRow, RunStatus
 
 
 @dataclass(frozen=True)

@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
     src = Path(args.file)
     stem = output_stem(src, args.out)
     if src.suffix in DATABASE_SUFFIXES:
-        from modarm.sweep.store import read_runs
+        from modarm.benchmark.store import read_runs
 
         written = export_table(read_runs(src), fmt, stem)
     elif src.suffix in RESULT_SUFFIXES:

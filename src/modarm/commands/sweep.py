@@ -312,8 +312,8 @@ def _report(db: Path, plot: str | None, tolerance: float) -> None:
         dof_table,
         markdown_table,
     )
+    from modarm.benchmark.store import ResultStore
     from modarm.errors import SweepConfigError
-    from modarm.sweep.store import ResultStore
 
     if not db.is_file():
         raise SweepConfigError("results database not found; run a sweep first", source=str(db))
@@ -353,7 +353,7 @@ def run(args: argparse.Namespace) -> int:
     suite, inventory = sweep_suite(args)
     prepared = prepare_suite(suite)  # every name and assembly checked here, nothing runs
     _announce(prepared, inventory, args.baselines)
-    from modarm.sweep.store import rows_without_suite
+    from modarm.benchmark.store import rows_without_suite
 
     former = rows_without_suite(db)
     if former:

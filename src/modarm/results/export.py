@@ -8,7 +8,8 @@ A run (:class:`~modarm.results.result.SimulationResult`) becomes two tables:
 * the **controller state** (:func:`state_frame`): ``t_z`` [s] and ``z[k]``, k = 0 .. m - 1
   (recorded at its own rate, so on its own time grid).
 
-A sweep's ``runs`` table (:class:`~modarm.sweep.store.ResultStore`) is one table as it is.
+A results database's ``runs`` table (:class:`~modarm.benchmark.store.ResultStore`) is one
+table as it is.
 
 :func:`export_result` / :func:`export_table` write them with the libraries' own writers
 (``pandas.DataFrame.to_csv``, ``pyarrow.parquet``, ``scipy.io.savemat``), every file

@@ -1,4 +1,5 @@
-"""The SQLite results store (the one schema) and the summary of a store by controller and DOF."""
+"""The SQLite results store (the one schema) and the summary of a store by controller and DOF
+(``modarm sweep --report``)."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from modarm.benchmark import store as schema
 from modarm.benchmark.report import (
     controller_name,
     dof_error_histogram,
@@ -19,10 +21,8 @@ from modarm.benchmark.report import (
     dof_table,
     markdown_table,
 )
-from modarm.benchmark.store import ResultStore, StoredRun
+from modarm.benchmark.store import ResultStore, RunStatus, StoredRun, rows_without_suite
 from modarm.errors import SweepConfigError
-from modarm.sweep import store as schema
-from modarm.sweep.store import RunStatus, rows_without_suite
 from modarm.util.clock import utc_now
 
 SPEC = "name: a\nchain: []\n"  # spec text is opaque to the store
@@ -125,6 +125,15 @@ def test_a_stored_row_checks_its_outcome():
         replace(done, status=RunStatus.FAILED, metrics=None, error="")
 
 
+def _former_database(path):
+    """An empty database of schema 1 (the 18 columns of :data:`~modarm.benchmark.store.
+    SCHEMA`, as the sweep's former engine made it); returns an open connection."""
+    con = sqlite3.connect(path)
+    con.executescript(schema.SCHEMA)
+    con.execute("INSERT INTO meta (name, value) VALUES ('schema_version', '1')")
+    return con
+
+
 def _former_row(con, key, controller, dof=2, status="done", max_error=0.01, diverged=0):
     """A row as the sweep's former engine wrote it (raw SQL, schema 1, its stored names)."""
     done = status == "done"
@@ -149,18 +158,13 @@ def _former_row(con, key, controller, dof=2, status="done", max_error=0.01, dive
     )
 
 
-def test_a_former_database_opens_in_the_benchmark_store_and_is_counted(tmp_path):
-    """A schema-1 database (the former sweep engine's: 18 columns) opens in the benchmark's
-    store, gets its columns (empty for its rows) and keeps its rows; a suite's rows go beside
-    them; :func:`rows_without_suite` counts the former ones; either store reads the file."""
-    from modarm.benchmark import store as bench
-
-    assert bench.COLUMNS[: len(schema.COLUMNS)] == schema.COLUMNS
+def test_a_former_database_opens_and_is_counted(tmp_path):
+    """A schema-1 database (the former sweep engine's: 18 columns) opens in the store, gets
+    the six columns of schema 2 (empty for its rows) and keeps its rows; a suite's rows go
+    beside them; :func:`rows_without_suite` counts the former ones."""
     db = tmp_path / "old.sqlite"
-    with schema.ResultStore(db):
-        pass
-    con = sqlite3.connect(db)
-    assert [r[1] for r in con.execute("PRAGMA table_info(runs)")] == list(schema.COLUMNS)
+    con = _former_database(db)
+    assert [r[1] for r in con.execute("PRAGMA table_info(runs)")] == list(schema.TABLE_COLUMNS)
     _former_row(con, "p", "paper")
     _former_row(con, "c", "computed_torque", status="failed")
     con.commit()
@@ -174,15 +178,19 @@ def test_a_former_database_opens_in_the_benchmark_store_and_is_counted(tmp_path)
         rows = {r.key: r for r in store.rows()}
         assert (rows["p"].controller, rows["p"].suite, rows["p"].metrics) == ("paper", None, None)
         assert (rows["c"].suite, rows["c"].step) == ("sweep", 5e-5)
-        assert list(store.to_dataframe().columns) == list(bench.COLUMNS)
+        assert list(store.to_dataframe().columns) == list(schema.COLUMNS)
     assert rows_without_suite(db) == 1  # "p"; "c" is the suite's now
-    with schema.ResultStore(db) as store:  # the schema's own store reads the file as it is
-        assert type(store.rows()[0]) is schema.RunRow
-        assert {r.key for r in store.rows()} == {"p", "c", "n"}
     con = sqlite3.connect(db)
     version = con.execute("select value from meta where name = 'schema_version'").fetchone()
+    con.execute("update meta set value = '7' where name = 'schema_version'")  # a later modarm's
+    con.commit()
     con.close()
-    assert version == (bench.SCHEMA_VERSION,)  # never lowered by the schema's store
+    assert version == (schema.SCHEMA_VERSION,) == ("2",)
+    with ResultStore(db) as store:
+        assert store.count() == 3
+    con = sqlite3.connect(db)
+    assert con.execute("select value from meta where name = 'schema_version'").fetchone() == ("7",)
+    con.close()  # never lowered
 
 
 def test_a_runs_table_of_another_shape_is_named(tmp_path):
@@ -222,9 +230,7 @@ def _summary_rows(tmp_path):
     """Rows of both engines: the former's names (paper, computed_torque, plugin:NAME) and
     the suite's (fuzzy, ct, pd)."""
     db = tmp_path / "r.sqlite"
-    with schema.ResultStore(db):
-        pass
-    con = sqlite3.connect(db)
+    con = _former_database(db)
     for i, e in enumerate(ERRORS):
         _former_row(con, f"p{i}", "paper", max_error=e)
     _former_row(con, "p5", "paper", max_error=2.5, diverged=1)
