@@ -1,12 +1,22 @@
 """The two tasks a worker runs for a suite: plan a run, and run a cell.
 
 Both compose the run with :func:`modarm.sim.composition.compose_run`, the composition of
-``modarm simulate`` (the engine writes none of its own): :func:`plan_task` composes it
-with the step planner and checks every cell of that plan with it (:func:`check_cell`),
-returning the plan and the cells that cannot run; :func:`run_task` composes the cell with
-that plan, runs it and measures it (:func:`modarm.benchmark.metrics.cell_metrics`, and
-the suite's measures, :mod:`modarm.benchmark.measures`).
-Neither raises for a problem of the run itself: it is the task's result
+``modarm simulate`` (the engine writes none of its own): :func:`plan_task` composes the
+first cell of a plan with the step planner and every other cell of that plan with the
+plan it made, schedules each cell's events (:func:`check_cell`) and returns the plan and
+the cells that cannot run; :func:`run_task` runs a cell and measures it
+(:func:`modarm.benchmark.metrics.cell_metrics`, and the suite's measures,
+:mod:`modarm.benchmark.measures`).
+
+Each cell is composed once on the worker that checks it: the plan task keeps the
+compositions it checked (at most :data:`CHECKED_CAPACITY` per process, the oldest dropped
+first) and the run task of that cell takes its own from there when it runs on the same
+worker with the same step and integrator, else composes the cell again. A composition is
+run once and nothing runs it before (the plan task only composes and schedules), so both
+give the same run: the controller, the case and the configuration are the ones
+``modarm simulate`` builds, and the first cell's controller is, as in ``modarm simulate``,
+the one the step planner evaluated.
+Neither task raises for a problem of the run itself: it is the task's result
 (:class:`TaskOutcome` with its error), so a bad cell never stops a suite.
 """
 
@@ -16,6 +26,7 @@ import os
 import socket
 import time
 import traceback
+from collections import OrderedDict
 from dataclasses import dataclass, field
 
 from modarm.benchmark.cells import Cell
@@ -23,6 +34,14 @@ from modarm.benchmark.context import context_of, worker_robot
 from modarm.benchmark.metrics import cell_metrics
 
 _TRACEBACK_LINES = 12
+
+CHECKED_CAPACITY = 256
+"""Compositions a worker process keeps between the plan tasks that check them and the run
+tasks that run them (the oldest is dropped first)."""
+
+_CHECKED: OrderedDict[tuple[str, str], object] = OrderedDict()
+"""(context digest, cell key) -> the cell's checked :class:`~modarm.sim.composition.
+ComposedRun`, per process."""
 
 
 def worker_name() -> str:
@@ -81,9 +100,10 @@ class CheckedPlan:
     problems: tuple[tuple[str, str], ...] = ()
 
 
-def check_cell(robot, cell: Cell, stem: str, plan) -> None:
-    """Compose ``cell`` with ``plan`` and schedule its events, as ``modarm simulate`` does
-    before it runs (nothing runs).
+def check_cell(robot, cell: Cell, stem: str, plan, composed=None):
+    """Compose ``cell`` with ``plan`` (unless ``composed``, its composition, is given) and
+    schedule its events, as ``modarm simulate`` does before it runs (nothing runs); returns
+    the composition.
 
     Raises:
         ModarmError: the cell cannot run (a bad combination, an event it cannot apply).
@@ -91,7 +111,8 @@ def check_cell(robot, cell: Cell, stem: str, plan) -> None:
     from modarm.sim.composition import compose_run
     from modarm.sim.events import schedule
 
-    composed = compose_run(robot, cell.options, source=stem, plan=plan)
+    if composed is None:
+        composed = compose_run(robot, cell.options, source=stem, plan=plan)
     schedule(  # a bad event is named here, before any cell runs
         cell.options.events,
         robot.plant,
@@ -100,12 +121,37 @@ def check_cell(robot, cell: Cell, stem: str, plan) -> None:
         tool_frame=robot.tool_frame,
         allow_overload=cell.options.allow_overload,
     )
+    return composed
+
+
+def keep_checked(digest: str, key: str, composed) -> None:
+    """Keep the checked composition of cell ``key`` for its run task (:data:`_CHECKED`)."""
+    _CHECKED[(digest, key)] = composed
+    _CHECKED.move_to_end((digest, key))
+    while len(_CHECKED) > CHECKED_CAPACITY:
+        _CHECKED.popitem(last=False)
+
+
+def take_checked(digest: str, key: str, plan):
+    """The checked composition of cell ``key``, removed from :data:`_CHECKED`, if this
+    process holds one made with the step and integrator of ``plan``; else None."""
+    composed = _CHECKED.pop((digest, key), None)
+    if composed is None:
+        return None
+    same = (composed.plan.step, composed.plan.integrator) == (plan.step, plan.integrator)
+    return composed if same else None
+
+
+def checked_keys() -> list[tuple[str, str]]:
+    """(context digest, cell key) of the compositions this process holds, oldest first."""
+    return list(_CHECKED)
 
 
 def plan_task(digest: str, cell: Cell, others: tuple[Cell, ...] = ()) -> TaskOutcome:
     """Compose ``cell`` with the step planner (nothing runs), then check it and ``others``
-    (the cells that share its plan key) with that plan (:func:`check_cell`); the
-    outcome's value is a :class:`CheckedPlan`."""
+    (the cells that share its plan key) with that plan (:func:`check_cell`; ``cell`` with
+    the composition just made) and keep each checked composition (:func:`keep_checked`);
+    the outcome's value is a :class:`CheckedPlan`."""
     from modarm.errors import ModarmError
     from modarm.sim.composition import compose_run
 
@@ -113,13 +159,22 @@ def plan_task(digest: str, cell: Cell, others: tuple[Cell, ...] = ()) -> TaskOut
     try:
         sources = context_of(digest).sources
         robot = worker_robot(digest, cell.assembly)
-        plan = compose_run(robot, cell.options, source=sources[cell.assembly].stem).plan
+        first = compose_run(robot, cell.options, source=sources[cell.assembly].stem)
+        plan = first.plan
         problems = []
         for c in (cell, *others):
             try:
-                check_cell(worker_robot(digest, c.assembly), c, sources[c.assembly].stem, plan)
+                composed = check_cell(
+                    worker_robot(digest, c.assembly),
+                    c,
+                    sources[c.assembly].stem,
+                    plan,
+                    composed=first if c is cell else None,
+                )
             except ModarmError as err:
                 problems.append((c.key, str(err)))
+            else:
+                keep_checked(digest, c.key, composed)
     except Exception as err:  # noqa: BLE001 - the task's result, see the module docstring
         return TaskOutcome(
             cell.plan_key,
@@ -138,17 +193,20 @@ def plan_task(digest: str, cell: Cell, others: tuple[Cell, ...] = ()) -> TaskOut
 
 
 def run_task(digest: str, cell: Cell, plan) -> TaskOutcome:
-    """Compose ``cell`` with ``plan``, run it and measure it; the value is the metrics dict
-    (with ``step``, ``integrator`` and the plan's warnings)."""
+    """Run ``cell`` composed with ``plan`` (its checked composition when this process holds
+    it, :func:`take_checked`; else composed here) and measure it; the value is the metrics
+    dict (with ``step``, ``integrator`` and the plan's warnings)."""
     from modarm.sim.composition import compose_run
 
     started, c0 = _now(), time.process_time()
     t: dict = {}
     try:
         w = time.perf_counter()
-        robot = worker_robot(digest, cell.assembly)
-        stem = context_of(digest).sources[cell.assembly].stem
-        composed = compose_run(robot, cell.options, source=stem, plan=plan)
+        composed = take_checked(digest, cell.key, plan)
+        if composed is None:
+            robot = worker_robot(digest, cell.assembly)
+            stem = context_of(digest).sources[cell.assembly].stem
+            composed = compose_run(robot, cell.options, source=stem, plan=plan)
         t["compose"] = time.perf_counter() - w
         w = time.perf_counter()
         res, err = composed.run()
