@@ -316,8 +316,8 @@ def test_integral_state_is_the_frozen_loop_with_w_minus_f(timing):
 
 
 CAP_CASES = [
-    ("example:so101", 5, HEBI),  # the gripper: 1.6e-5 kg.m^2, no armature
-    ("hebi_A-2085-06", 5, INDUSTRIAL),  # a HEBI wrist, friction-dominated, 4e-6 kg.m^2
+    ("example:so101", 5, HEBI),  # the gripper: 1.6e-5 kg.m^2, no armature, no friction
+    ("hebi_A-2085-06", 5, INDUSTRIAL),  # a HEBI wrist: 4e-6 kg.m^2, 0.1 N.m.s/rad
     ("paper_a", 1, DELAY),  # the paper's second link, true velocity
     ("improv_6dof", 0, HEBI),  # rotor-dominated
 ]
@@ -334,27 +334,66 @@ def _model(name):
 @pytest.mark.parametrize("name, joint, timing", CAP_CASES, ids=[c[0] for c in CAP_CASES])
 def test_integral_bound_against_the_spectral_radius_and_the_cap(name, joint, timing):
     """K_max of a joint's design: the loop with F (the layer's slope, mu = 1 / (m g_min), the
-    joint's own worst gain at its floor) is stable at 0.99 K_max and not at 1.01 K_max; and
-    eta_f's scale is min(the adaptation scale, K_max / eta_f), eta_p's the scale."""
-    m = float(local_inertia(_model(name))[joint])
-    j = design_joint(PAPER, JointDrive(m, math.inf, timing))
+    joint's own worst gain at its floor, its viscous friction b as d = b g_min) is stable at
+    0.99 K_max and not at 1.01 K_max; and eta_f's scale is min(the adaptation scale,
+    K_max / eta_f), eta_p's the scale."""
+    model = _model(name)
+    m = float(local_inertia(model)[joint])
+    b = float(model.damping[joint])
+    j = design_joint(PAPER, JointDrive(m, math.inf, timing, b))
     lin = linear_part(PAPER.k, PAPER.q, j.r, j.rho)
-    assert (lin.kp, lin.kd) == (j.kp, j.kd)
+    assert (lin.kp, lin.kd) == (j.kp, j.kd) and j.damping == b
     slope = j.g_floor / j.layer_c  # p_hat / phi at g_hat = g_min, in acceleration units
     kp, kd = lin.kp + lin.p12 * slope, lin.kd + lin.p22 * slope
-    mu = 1.0 / (m * j.g_floor)
+    mu, d = 1.0 / (m * j.g_floor), b * j.g_floor
     k_max = j.fhat_gain_max
     assert 0.0 < k_max < math.inf
     assert k_max == pytest.approx(
-        integral_gain_max(timing, kp, kd, lin.p12, lin.p22, mu), rel=1e-12
+        integral_gain_max(timing, kp, kd, lin.p12, lin.p22, mu, d), rel=1e-12
     )
 
     def radius(k):
-        return spectral_radius(timing, kp, kd, mu, IntegralAction(k, lin.p12, lin.p22))
+        return spectral_radius(timing, kp, kd, mu, IntegralAction(k, lin.p12, lin.p22), d)
 
     assert radius(0.99 * k_max) < 1.0 < radius(1.01 * k_max), (name, k_max)
     assert j.eta_scale_f == min(j.eta_scale, k_max / PAPER.eta_f)
     assert PAPER.eta_f * j.eta_scale_f <= k_max
+
+
+def test_the_wrists_friction_lifts_its_cap():
+    """hebi_A-2085-06's wrist (m = 4e-6 kg.m^2, b = 0.1 N.m.s/rad: b / m = 2.5e4 1/s) under
+    `hebi`: without its friction the cap binds (K_max 3.3e4 < eta_f / m = 1.25e6), with it
+    K_max is 1.8e7 and eta_f keeps its scale."""
+    model = _model("hebi_A-2085-06")
+    m, b = float(local_inertia(model)[5]), float(model.damping[5])
+    assert (m, b) == (pytest.approx(4e-6, rel=1e-3), 0.1)
+    dry = design_joint(PAPER, JointDrive(m, math.inf, HEBI))
+    wet = design_joint(PAPER, JointDrive(m, math.inf, HEBI, b))
+    assert dry.fhat_gain_max == pytest.approx(3.31e4, rel=2e-3) and dry.eta_scale_f < dry.eta_scale
+    assert wet.fhat_gain_max > 1e7 and wet.eta_scale_f == wet.eta_scale == dry.eta_scale
+
+
+@pytest.mark.parametrize("lag", [0.0, 5e-4])
+def test_the_damped_flow_against_its_closed_form(lag):
+    """e' = ed, ed' = mu (v - d ed) over one period from loop_matrix (the matrix exponential of
+    the block system), against the closed form with c = mu d (no lag; 1e-12), and the lag's
+    flow tending to the undamped one as d -> 0 (1e-9)."""
+    t, mu, d = 1e-3, 0.8, 2.0e3
+    timing = DriveTiming(t, delay=True, torque_lag=lag)
+    a = loop_matrix(timing, 0.0, 0.0, mu, damping=d)  # zero gains: the flow and the hold
+    pending = 3 if lag else 2
+    if lag == 0.0:
+        c = mu * d
+        x = math.exp(-c * t)
+        want = np.array(
+            [
+                [1.0, (1 - x) / c, mu / c * (t - (1 - x) / c)],
+                [0.0, x, mu / c * (1 - x)],
+            ]
+        )
+        np.testing.assert_allclose(a[:2, [0, 1, pending]], want, rtol=1e-12, atol=1e-15)
+    small = loop_matrix(timing, 254.0, 135.0, mu, damping=1e-9)
+    np.testing.assert_allclose(small, loop_matrix(timing, 254.0, 135.0, mu), atol=1e-9)
 
 
 def test_the_cap_binds_on_so101s_light_joints_under_hebi():

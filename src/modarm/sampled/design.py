@@ -31,8 +31,9 @@ default, this is a named variant of it):
   the joint's own loop stable: eta_scale_f,i = min(eta_scale_i, K_max,i / eta_f), K_max,i
   = :func:`fhat_gain_max` (:func:`~modarm.sampled.local_loop.integral_gain_max` of the loop
   with the layer's slope at mu = 1 / (m_i g_min,i), the joint's own largest normalised
-  input gain at its floor; 1 where ``HIGH_GAIN`` sets the floor at 1 / m_i). eta_p keeps
-  its scale.
+  input gain at its floor, 1 where ``HIGH_GAIN`` sets the floor at 1 / m_i; and with the
+  joint's own viscous friction b_i from its module data, d = b_i g_min,i in the law's
+  units). eta_p keeps its scale.
 * ``BOUNDARY_LAYER``: sgn(s_i) p_hat_i -> sat(s_i / phi_i) p_hat_i with
   phi_i = layer_c_i p_hat_i / g_hat_i, layer_c_i = n_phi (1 + d) p_22 kappa_bar T_s / m_i
   (d = 1 with the delay): n_phi times the width the relay cannot resolve in a sampled loop;
@@ -144,11 +145,13 @@ class JointDrive:
         inertia: m_i, the local inertia bound [kg.m^2] (> 0).
         torque_limit: tau_max,i [N.m] (> 0; +inf = none given).
         timing: the drive's timing (T_s, delay, lag, velocity filter).
+        damping: b_i, the joint's viscous friction [N.m.s/rad] (>= 0; 0 = none given).
     """
 
     inertia: float
     torque_limit: float
     timing: DriveTiming
+    damping: float = 0.0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.inertia) and self.inertia > 0.0):
@@ -160,6 +163,8 @@ class JointDrive:
             )
         if not self.torque_limit > 0.0:
             raise SampledDesignError("torque_limit", self.torque_limit, "> 0 [N.m] or inf")
+        if not (math.isfinite(self.damping) and self.damping >= 0.0):
+            raise SampledDesignError("damping", self.damping, "a viscous friction >= 0 [N.m.s/rad]")
 
 
 @dataclass(frozen=True)
@@ -241,16 +246,22 @@ def budget(lin: LinearPart, timing: DriveTiming, opts: SampledDesign) -> float:
 
 @functools.lru_cache(maxsize=1024)
 def fhat_gain_max(
-    lin: LinearPart, timing: DriveTiming, opts: SampledDesign, mu_bar: float, mu: float
+    lin: LinearPart,
+    timing: DriveTiming,
+    opts: SampledDesign,
+    mu_bar: float,
+    mu: float,
+    damping: float = 0.0,
 ) -> float:
     """K_max: the largest gain K = eta_f eta_scale_f |xi_f|^2 of the theta_f law (27), an
     integral action on s_i (:class:`~modarm.sampled.local_loop.IntegralAction`), with which
     the joint's loop (the law's linear part at ``lin`` and the layer's slope designed for
-    ``mu_bar``) is stable at input gain ``mu`` [1/s^3 in acceleration units per unit s];
+    ``mu_bar``; the plant's viscous friction ``damping`` = b g_hat [1/s]) is stable at input
+    gain ``mu`` [1/s^3 in acceleration units per unit s];
     :func:`~modarm.sampled.local_loop.integral_gain_max`, 1e-6 relative."""
     slope = _layer_slope(lin, timing, mu_bar, opts)
     kp, kd = lin.kp + lin.p12 * slope, lin.kd + lin.p22 * slope
-    return integral_gain_max(timing, kp, kd, lin.p12, lin.p22, mu)
+    return integral_gain_max(timing, kp, kd, lin.p12, lin.p22, mu, damping)
 
 
 @dataclass(frozen=True)
@@ -268,6 +279,7 @@ class JointDesign:
             ``ADAPTATION_CAP``.
         fhat_gain_max: K_max,i, the largest theta_f integral gain eta_f eta_scale_f the
             joint's loop holds (:func:`fhat_gain_max`; None: ``ADAPTATION_CAP`` off).
+        damping: b_i [N.m.s/rad], the joint's viscous friction the cap's loop counts.
         layer_c: phi_i = layer_c p_hat / g_hat [same units as s] (None: layer off).
         predict: the one-step prediction is on.
         anti_windup_limit: tau_max,i for the anti-windup (None: off).
@@ -291,6 +303,7 @@ class JointDesign:
     inertia: float
     timing: DriveTiming
     guarantee: str
+    damping: float = 0.0
 
     def to_dict(self) -> dict:
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
@@ -392,7 +405,7 @@ def design_joint(base, drive: JointDrive, opts: SampledDesign | None = None) -> 
         g_low = g_floor if g_floor is not None and g_floor > 0.0 else theta0
         mu_own = 1.0 / (m * g_low)
         try:
-            k_max = fhat_gain_max(lin, timing, opts, mu, mu_own)
+            k_max = fhat_gain_max(lin, timing, opts, mu, mu_own, drive.damping * g_low)
         except SampledDesignError:  # the frozen loop itself fails there: nothing to cap
             guarantee += f"; adaptation cap: none (the loop fails at mu = {mu_own:g} without F)"
         else:
@@ -419,6 +432,7 @@ def design_joint(base, drive: JointDrive, opts: SampledDesign | None = None) -> 
         inertia=m,
         timing=timing,
         guarantee=guarantee,
+        damping=drive.damping,
     )
 
 

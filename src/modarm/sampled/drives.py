@@ -125,8 +125,13 @@ def joint_drives(
     bound: InertiaBound = InertiaBound.SEGMENT,
 ) -> tuple[JointDrive, ...]:
     """Each joint's local data: m_i from its own module data (:func:`local_inertia`), its
-    effort limit [N.m] (+inf when the data give none) and the drive's timing."""
+    effort limit [N.m] (+inf when the data give none), its viscous friction b_i [N.m.s/rad]
+    (the model's ``damping``, the module data the plant applies) and the drive's timing."""
     m = local_inertia(model, bound)
     lim = np.broadcast_to(np.asarray(effort_limits, dtype=float), m.shape)
     lim = np.where(np.isfinite(lim) & (lim > 0.0), lim, math.inf)
-    return tuple(JointDrive(float(mi), float(li), timing) for mi, li in zip(m, lim, strict=True))
+    b = np.asarray(model.damping, dtype=float).reshape(-1)
+    return tuple(
+        JointDrive(float(mi), float(li), timing, float(bi))
+        for mi, li, bi in zip(m, lim, b, strict=True)
+    )

@@ -127,10 +127,16 @@ def _unit_flow(period: float, torque_lag: float) -> tuple[np.ndarray, np.ndarray
     return np.array([[1.0, t], [0.0, 1.0]]), np.array([[0.5 * t * t], [t]])
 
 
-def _flow(timing: DriveTiming, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _flow(
+    timing: DriveTiming, g: np.ndarray, damping: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """The flow of z = [e, ed, (tau)] (blocks of n) under the input gain G: the unit flow with
-    the e, ed rows and the input columns scaled by G (e and ed are linear in G's input)."""
+    the e, ed rows and the input columns scaled by G (e and ed are linear in G's input).
+    With ``damping`` d (n,), ed' = G (input - diag(d) ed): the matrix exponential of the
+    whole block system (the scaling no longer holds)."""
     n = g.shape[0]
+    if damping is not None and np.any(damping != 0.0):
+        return _damped_flow(timing, g, damping)
     phi1, gam1 = _unit_flow(timing.period, timing.torque_lag)
     k = phi1.shape[0]
     eye = np.eye(n)
@@ -146,6 +152,35 @@ def _flow(timing: DriveTiming, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             phi[a * n : (a + 1) * n, b * n : (b + 1) * n] = block
         gamma[a * n : (a + 1) * n] = gam1[a, 0] * (scale_rows[a] if k == 3 else g)
     return phi, gamma
+
+
+def _damped_flow(
+    timing: DriveTiming, g: np.ndarray, damping: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The exact flow over one period of [e, ed, (tau)] with e' = ed, ed' = G (v - diag(d)
+    ed), v = the held target (no lag) or tau, tau' = (target - tau) / T_tau (lag)."""
+    n = g.shape[0]
+    key = (timing.period, timing.torque_lag, n, g.tobytes(), np.asarray(damping, float).tobytes())
+    return _damped_flow_of(*key)
+
+
+@functools.lru_cache(maxsize=256)
+def _damped_flow_of(
+    period: float, torque_lag: float, n: int, g_bytes: bytes, d_bytes: bytes
+) -> tuple[np.ndarray, np.ndarray]:
+    g = np.frombuffer(g_bytes, dtype=float).reshape(n, n)
+    damping = np.frombuffer(d_bytes, dtype=float)
+    k = 3 if torque_lag > 0.0 else 2
+    a = np.zeros(((k + 1) * n, (k + 1) * n))  # the last block: the held target
+    blk = [slice(i * n, (i + 1) * n) for i in range(k + 1)]
+    a[blk[0], blk[1]] = np.eye(n)
+    a[blk[1], blk[1]] = -g * damping[None, :]
+    a[blk[1], blk[2]] = g
+    if k == 3:
+        a[blk[2], blk[2]] = -np.eye(n) / torque_lag
+        a[blk[2], blk[3]] = np.eye(n) / torque_lag
+    ex = expm(a * period)
+    return ex[: k * n, : k * n], ex[: k * n, k * n :]
 
 
 @dataclass(frozen=True)
@@ -173,6 +208,7 @@ def loop_matrix(
     kd: float,
     g: object,
     integral: IntegralAction | None = None,
+    damping: object = None,
 ) -> np.ndarray:
     """The transition matrix of the loop from one control instant to the next.
 
@@ -184,6 +220,9 @@ def loop_matrix(
         kp, kd: the law's gains k_p [1/s^2], k_d [1/s] (acceleration units).
         g: G = M^-1 diag(1 / g_hat), shape (n, n), or a scalar mu (one joint).
         integral: the theta_f law as one more state (None: frozen, the budget's loop).
+        damping: the plant's viscous friction in the law's units, d_i = b_i g_hat_i [1/s]
+            (scalar or (n,); None: none): M e_dd = diag(1 / g_hat) w - diag(b) ed, i.e.
+            e_dd = G (w - diag(d) ed) between the instants, on the true velocity.
     """
     g = np.atleast_2d(np.asarray(g, dtype=float))
     n = g.shape[0]
@@ -195,7 +234,8 @@ def loop_matrix(
     blocks += ["F"] if integral is not None else []
     at = {b: slice(k * n, (k + 1) * n) for k, b in enumerate(blocks)}
     dim = n * len(blocks)
-    phi, gamma = _flow(timing, g)
+    d = None if damping is None else np.broadcast_to(np.asarray(damping, dtype=float), (n,))
+    phi, gamma = _flow(timing, g, d)
     nz = phi.shape[0]
     t = timing.period
     x = np.eye(dim)  # column j: the basis state j; every update below is linear, row-wise
@@ -232,9 +272,10 @@ def spectral_radius(
     kd: float,
     g: object,
     integral: IntegralAction | None = None,
+    damping: object = None,
 ) -> float:
     """max |eig| of :func:`loop_matrix` (< 1: the linearised loop is stable)."""
-    a = loop_matrix(timing, kp, kd, g, integral)
+    a = loop_matrix(timing, kp, kd, g, integral, damping)
     return float(np.abs(np.linalg.eigvals(a)).max())
 
 
@@ -281,6 +322,7 @@ def integral_gain_max(
     p12: float,
     p22: float,
     mu: float = 1.0,
+    damping: float = 0.0,
     *,
     rel_tol: float = INTEGRAL_REL_TOL,
 ) -> float:
@@ -298,15 +340,19 @@ def integral_gain_max(
         kp, kd: the loop's gains (acceleration units; with the layer's slope if it is on).
         p12, p22: s = p_12 e + p_22 ed.
         mu: the input gain G of the one joint (> 0).
+        damping: the joint's viscous friction in the law's units, b g_hat [1/s] (>= 0).
 
     Raises:
         SampledDesignError: the loop is unstable at K_0 (the gains fail without F).
     """
     if not (math.isfinite(mu) and mu > 0.0):
         raise SampledDesignError("mu", mu, "an input gain > 0")
+    if not (math.isfinite(damping) and damping >= 0.0):
+        raise SampledDesignError("damping", damping, "a viscous friction b g_hat >= 0 [1/s]")
 
     def stable(k: float) -> bool:
-        return spectral_radius(timing, kp, kd, mu, IntegralAction(k, p12, p22)) < 1.0
+        a = IntegralAction(k, p12, p22)
+        return spectral_radius(timing, kp, kd, mu, a, damping) < 1.0
 
     k0 = 1e-6 * kp
     if not stable(k0):
