@@ -100,7 +100,8 @@ def test_cells_equal_single_simulate_runs_bit_for_bit(tmp_path, client, capsys):
         assert m["integrator"] == record["step_plan"]["integrator"], cell.label
         assert row.step == m["step"] and row.integrator == m["integrator"]
     # the report: every cell's ranked value in its table, the best of each row in bold
-    from modarm.benchmark.report import sig, write_report
+    from modarm.benchmark.report import write_report
+    from modarm.benchmark.table import sig
 
     paths = write_report(prep, list(rows.values()), tmp_path / "report")
     assert {p.suffix for p in paths} >= {".md", ".png", ".parquet", ".json"}

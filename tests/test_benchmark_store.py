@@ -14,14 +14,14 @@ import numpy as np
 import pytest
 
 from modarm.benchmark import store as schema
-from modarm.benchmark.report import (
+from modarm.benchmark.dof_report import (
     controller_name,
     dof_error_histogram,
     dof_summary,
     dof_table,
-    markdown_table,
 )
 from modarm.benchmark.store import ResultStore, RunStatus, StoredRun, rows_without_suite
+from modarm.benchmark.table import markdown_table
 from modarm.errors import SweepConfigError
 from modarm.util.clock import utc_now
 

@@ -306,13 +306,9 @@ def _tolerance(args: argparse.Namespace) -> float:
 
 
 def _report(db: Path, plot: str | None, tolerance: float) -> None:
-    from modarm.benchmark.report import (
-        dof_error_histogram,
-        dof_summary,
-        dof_table,
-        markdown_table,
-    )
+    from modarm.benchmark.dof_report import dof_error_histogram, dof_summary, dof_table
     from modarm.benchmark.store import ResultStore
+    from modarm.benchmark.table import markdown_table
     from modarm.errors import SweepConfigError
 
     if not db.is_file():

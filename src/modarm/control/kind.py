@@ -4,7 +4,7 @@ The CLI (``modarm simulate --controller``), the experiments (:mod:`modarm.sim.ex
 the studio and the benchmark's suites (the sweep is one) all use this enum; a results
 database keeps the names the sweep's former engine stored for two members (``paper``,
 ``computed_torque``), which its report reads as these
-(:data:`modarm.benchmark.report.FORMER_NAMES`).
+(:data:`modarm.benchmark.dof_report.FORMER_NAMES`).
 """
 
 from __future__ import annotations

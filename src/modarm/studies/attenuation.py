@@ -240,13 +240,13 @@ def _sig(v: float | None, digits: int = 2) -> str:
 
 def table_markdown(points: list[AttenuationPoint]) -> str:
     """One row per configuration and rho: gain, |e|_Q and |w| on each window (the
-    benchmark's Markdown table, :func:`modarm.benchmark.report.markdown_table`).
+    benchmark's Markdown table, :func:`modarm.benchmark.table.markdown_table`).
 
     Units: |e|_Q = sqrt(int e^T Q e dt) [rad s^0.5] (e_i = [e_i, ed_i], Q unitless as in the
     paper, so the rad/s part is counted as rad), |w| = sqrt(int |w|^2 dt) [rad s^-1.5] (w
     of eq. 5 in rad/s^2), so the gain is in s^2 and rho, which the paper compares it to,
     carries the same unit."""
-    from modarm.benchmark.report import Table, markdown_table
+    from modarm.benchmark.table import Table, markdown_table
 
     starts = sorted({w.t0 for p in points for w in p.windows})
     head = ["config", "rho", "r", "h [s]"]

@@ -1,7 +1,7 @@
 """The robustness study's report, from its stored cells (:mod:`modarm.studies.robustness`).
 
 :func:`write_study` writes ``robustness.md`` (the profiles table and one table per sweep,
-in the benchmark's Markdown form, :func:`modarm.benchmark.report.markdown_table`),
+in the benchmark's Markdown form, :func:`modarm.benchmark.table.markdown_table`),
 ``robustness.json`` (every cell with every metric the engine measured) and the figures:
 ``robustness_{period,period_delay,noise}.png`` (max |e| after settling against the swept
 value) and ``robustness_torque.png`` (the commanded and applied torque of paper_a's last
@@ -20,7 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from modarm.benchmark.report import Table, markdown_table, sig, write_report
+from modarm.benchmark.report import write_report
+from modarm.benchmark.table import Table, markdown_table, sig
 from modarm.studies.robustness import FAIL_ERROR, PROFILES_PART, SWEEP_PARTS, StudyResult
 
 TORQUE_ASSEMBLY = "paper_a"
