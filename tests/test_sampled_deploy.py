@@ -208,3 +208,28 @@ def test_window_terms_with_per_joint_levels_equal_the_scalar_form():
     np.testing.assert_allclose(b.rho2_int_w2, a.rho2_int_w2, rtol=1e-14)
     np.testing.assert_allclose(b.min_margin, a.min_margin, rtol=1e-12, atol=1e-15)
     assert (a.holds, a.inside_residual_set) == (b.holds, b.inside_residual_set)
+
+
+def test_the_guarantee_row_splits_the_change_of_v_into_its_parts():
+    """2 dV of each part of eq. (31) on the window sums to 2V(T) - 2V(t0), and the row
+    shows the four parts, the margin RHS - LHS and its smallest value."""
+    from modarm.hinf.inequality import V_PARTS, window_terms
+    from modarm.sampled.guarantees import GuaranteeRow, guarantee_markdown, two_dv_parts
+
+    rng = np.random.default_rng(5)
+    t = np.linspace(0.0, 1.0, 101)
+    eqe, w2 = rng.uniform(0, 1, t.size), rng.uniform(0, 2, t.size)
+    res = (rng.uniform(size=t.size) > 0.5).astype(float)
+    t_z = t[::10]
+    v = {k: rng.uniform(size=t_z.size) for k in V_PARTS}
+    w = window_terms(t, eqe, w2, res, t_z, v, 0.07, 0.2)
+    parts = two_dv_parts(w)
+    assert len(parts) == 4
+    np.testing.assert_allclose(sum(parts), w.two_v_end - w.two_v_t0, rtol=1e-12, atol=1e-15)
+    for k, d in zip(V_PARTS, parts, strict=True):
+        j0 = int(np.argmin(np.abs(t_z - w.t0)))
+        assert d == pytest.approx(2.0 * (v[k][-1] - v[k][j0]), rel=1e-12, abs=1e-15)
+    row = guarantee_markdown([GuaranteeRow("a", "hebi", "design", None, w, (0.07, 0.07))])
+    cells = row.splitlines()[-1].split(" | ")
+    assert cells[6] == ", ".join(f"{d:.3g}" for d in parts)
+    assert cells[9] == f"{w.margin:.3g} ({w.min_margin:.3g})"

@@ -103,26 +103,37 @@ def guarantee_text(row: GuaranteeRow) -> str:
     return f"(44) {'holds' if w.holds else 'fails'}, margin {w.margin:.3g}"
 
 
+def two_dv_parts(terms) -> tuple[float, ...]:
+    """2 (V_k(T) - V_k(t0)) for each part k of V (eq. 31), in the order of
+    :data:`modarm.hinf.inequality.V_PARTS` (e^T P e / 2, then theta_f, theta_g, theta_p's
+    |theta~|^2 / (2 eta)); their sum is 2V(T) - 2V(t0)."""
+    from modarm.hinf.inequality import V_PARTS
+
+    return tuple(2.0 * (terms.v_end[k] - terms.v_t0[k]) for k in V_PARTS)
+
+
 def guarantee_markdown(rows: list[GuaranteeRow]) -> str:
-    """The companion table: eq. (44) on [t0, T] term by term, its margin (RHS - LHS, and
-    the smallest over the window's state-record times), eq. (43)'s residual set."""
+    """The companion table: eq. (44) on [t0, T] term by term (2V at both ends and the change
+    of each part of V, :func:`two_dv_parts`), its margin (RHS - LHS, and the smallest over
+    the window's state-record times), eq. (43)'s residual set."""
     head = (
-        "| assembly | drive | controller | rho_i | 2V(t0) | 2V(T) | int e'Qe | "
-        "int sum rho_i^2 w_i^2 | margin (min) | (44) | in (43) |"
+        "| assembly | drive | controller | rho_i | 2V(t0) | 2V(T) | 2dV: e, f, g, p | "
+        "int e'Qe | int sum rho_i^2 w_i^2 | margin (min) | (44) | in (43) |"
     )
-    lines = [head, "|" + " --- |" * 11]
+    lines = [head, "|" + " --- |" * 12]
     for r in rows:
         rho = ", ".join(f"{v:.3g}" for v in dict.fromkeys(r.rho))
         if r.terms is None:
             lines.append(
                 f"| {r.assembly} | {r.drive} | {r.controller} | {rho} | "
-                f"diverged {r.diverged_at:.3g} s | | | | | | |"
+                f"diverged {r.diverged_at:.3g} s | | | | | | | |"
             )
             continue
         w = r.terms
         lines.append(
             f"| {r.assembly} | {r.drive} | {r.controller} | {rho} | {w.two_v_t0:.3g} | "
-            f"{w.two_v_end:.3g} | {w.int_eqe:.3g} | {w.rho2_int_w2:.3g} | "
+            f"{w.two_v_end:.3g} | {', '.join(f'{d:.3g}' for d in two_dv_parts(w))} | "
+            f"{w.int_eqe:.3g} | {w.rho2_int_w2:.3g} | "
             f"{w.margin:.3g} ({w.min_margin:.3g}) | {'holds' if w.holds else '**fails**'} | "
             f"{100.0 * w.inside_residual_set:.0f} % |"
         )
