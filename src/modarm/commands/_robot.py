@@ -1,8 +1,9 @@
 """The robot argument of ``simulate``, ``verify`` and ``view``, and how its file is read.
 
 One place for the options every robot-taking command shares: the positional ``file``
-(:mod:`modarm.assembly.targets`), ``--modules DIR`` (:mod:`modarm.commands._library`: an
-assembly's module folders), ``--package-dir NAME=DIR`` (repeatable: where
+(:mod:`modarm.assembly.targets`), ``--modules DIR``
+(:func:`modarm.commands._options.add_modules_option`: an assembly's module folders),
+``--package-dir NAME=DIR`` (repeatable: where
 ``package://NAME/...`` and ``$(find NAME)`` point, searched before ``ROS_PACKAGE_PATH``)
 and ``--xacro-arg NAME=VALUE`` (repeatable: a xacro file's ``<xacro:arg>``). Add further
 robot-description options here, beside these.
@@ -12,7 +13,7 @@ from __future__ import annotations
 
 import argparse
 
-from modarm.commands._library import add_modules_option
+from modarm.commands._options import add_modules_option
 from modarm.description.source import DescriptionOptions
 
 FILE_HELP = (

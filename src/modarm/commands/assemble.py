@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from modarm.commands._library import add_modules_option
+from modarm.commands._options import add_modules_option
 
 NAME = "assemble"
 HELP = "compose an assembly file into one URDF (written atomically) and print a summary"

@@ -18,7 +18,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from modarm.commands.sweep import add_dask_options
+from modarm.commands._options import add_engine_options
 
 NAME = "benchmark"
 HELP = "run a benchmark suite (assemblies x controllers x profiles x tasks) on Dask"
@@ -27,16 +27,6 @@ EXAMPLES = (
     "modarm benchmark benchmarks/decentralized-v1.yaml --workers 2",
     "modarm benchmark benchmarks/decentralized-v1.yaml --report",
 )
-
-
-def add_engine_options(parser: argparse.ArgumentParser) -> None:
-    """The engine's options of :func:`run_prepared`: the Dask cluster's
-    (:func:`modarm.commands.sweep.add_dask_options`) and --retry-failed (``modarm study
-    deploy`` runs through it too)."""
-    add_dask_options(parser)
-    parser.add_argument(
-        "--retry-failed", action="store_true", help="re-run cells recorded as failed"
-    )
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from modarm.commands._library import add_modules_option
+from modarm.commands._options import add_modules_option
 
 NAME = "modules"
 HELP = "list the module library (every folder of its search path) with connectors, mass, DOF"

@@ -30,7 +30,7 @@ import json
 import time
 from pathlib import Path
 
-from modarm.commands.simulate import add_duration_and_step
+from modarm.commands._options import add_configs_option, add_duration_and_step
 from modarm.control import ControllerParams, DecentralizedController
 from modarm.decomposition import Decomposition, LocalSplit
 from modarm.hinf import hinf_check
@@ -39,7 +39,6 @@ from modarm.results import plots
 from modarm.sim import BASELINE_STEP, Backend, SimulationConfig
 from modarm.sim.experiments import (
     COMPARISON,
-    PAPER_CONFIGS,
     ControllerKind,
     paper_case,
 )
@@ -60,17 +59,6 @@ EXAMPLES = (
     "modarm reproduce --out results/paper",
     "modarm reproduce --out quick --configs paper_b --duration 5 --no-band",
 )
-
-
-def add_configs_option(parser: argparse.ArgumentParser) -> None:
-    """``--configs``: the paper configurations to run (all of them by default)."""
-    parser.add_argument(
-        "--configs",
-        nargs="+",
-        choices=PAPER_CONFIGS,
-        default=list(PAPER_CONFIGS),
-        help="the paper configurations to run",
-    )
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

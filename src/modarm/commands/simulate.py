@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from modarm.actuation import options as actuation_options
+from modarm.commands._options import add_duration_and_step
 from modarm.commands._robot import add_robot_arguments, load_robot_argument
 from modarm.control import GainSet
 from modarm.control.spline import Interpolation
@@ -13,7 +14,7 @@ from modarm.errors import ModarmError
 from modarm.sim import Backend, ControlMode
 from modarm.sim.composition import RunOptions, compose_run, controller_option
 from modarm.sim.config import DEFAULT_RECORD_RATE, DEFAULT_STATE_RECORD_RATE, Integrator
-from modarm.sim.step_plan import WALL_BUDGET_S, step_argument
+from modarm.sim.step_plan import WALL_BUDGET_S
 
 NAME = "simulate"
 HELP = "simulate an assembly in closed loop (fuzzy controller or a baseline)"
@@ -28,12 +29,6 @@ EXAMPLES = (
 
 def _enum_names(e) -> list[str]:
     return [m.value for m in e]
-
-
-def add_duration_and_step(parser: argparse.ArgumentParser, step_help: str) -> None:
-    """``--duration`` [s] (default 20) and ``--step`` [s] or ``auto`` (default, None)."""
-    parser.add_argument("--duration", type=float, default=20.0, metavar="T", help="run time [s]")
-    parser.add_argument("--step", type=step_argument, default=None, metavar="H", help=step_help)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -21,7 +21,11 @@ import argparse
 import sys
 from pathlib import Path
 
-from modarm.commands._library import add_modules_option
+from modarm.commands._options import (
+    add_controller_options,
+    add_dask_options,
+    add_modules_option,
+)
 
 REPORT_TOLERANCE = 0.05
 """Max error [rad] counted as converged in the report unless --tolerance says otherwise."""
@@ -60,27 +64,6 @@ def _assembly_options(parser: argparse.ArgumentParser) -> None:
         help="every valid assembly of a small inventory instead of --count",
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the assembly generator")
-
-
-def add_dask_options(parser: argparse.ArgumentParser) -> None:
-    """--scheduler, --connect-timeout, --workers: the Dask cluster of
-    :func:`modarm.benchmark.cluster.connect` (modarm sweep, modarm benchmark, modarm study deploy).
-    """
-    from modarm.benchmark.cluster import DEFAULT_CONNECT_TIMEOUT
-
-    parser.add_argument(
-        "--scheduler",
-        metavar="ADDRESS",
-        help="address of an existing Dask scheduler (default: a LocalCluster on this machine)",
-    )
-    parser.add_argument(
-        "--connect-timeout",
-        type=float,
-        default=DEFAULT_CONNECT_TIMEOUT,
-        metavar="S",
-        help="time to wait for --scheduler before giving up [s]",
-    )
-    parser.add_argument("--workers", type=int, default=2, help="local worker processes")
 
 
 def _engine_options(parser: argparse.ArgumentParser) -> None:
@@ -124,28 +107,6 @@ def _run_options(parser: argparse.ArgumentParser) -> None:
     add_controller_options(parser, "run")
     parser.add_argument(
         "--retry-failed", action="store_true", help="re-run runs recorded as failed"
-    )
-
-
-def add_controller_options(parser: argparse.ArgumentParser, verb: str) -> None:
-    """``--controller NAME`` (repeatable) and ``--param NAME=VALUE``: more controllers for
-    the command, with the parameters of their constructors; ``verb`` is what the command
-    does with them in the help (the sweep runs them, the robustness study studies them)."""
-    parser.add_argument(
-        "--controller",
-        action="append",
-        default=[],
-        metavar="NAME",
-        help=f"also {verb} this controller (repeatable): a built-in (pid, ...), an installed "
-        "plugin (entry-point group modarm.controllers), FILE.py:Class or module:Class",
-    )
-    parser.add_argument(
-        "--param",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="a parameter of the --controller controllers' constructors (repeatable; "
-        "comma-separated values are per joint)",
     )
 
 

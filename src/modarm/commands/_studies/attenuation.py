@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from modarm.commands.reproduce import add_configs_option
+from modarm.commands._options import add_configs_option, add_dask_options
 from modarm.errors import ControllerConfigError, SimulationError
 from modarm.sim import DEFAULT_STEP, Backend
 from modarm.studies.attenuation import ATTENUATION_LEVELS, run_study, table_markdown, write_study
@@ -55,8 +55,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--db", metavar="FILE", help="SQLite results store (default: DIR/attenuation.sqlite)"
     )
-    from modarm.commands.sweep import add_dask_options
-
     add_dask_options(parser)
     parser.add_argument(
         "--jobs", type=int, dest="workers", metavar="N", help="the same as --workers"

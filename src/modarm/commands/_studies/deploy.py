@@ -28,7 +28,7 @@ EXAMPLES = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from modarm.commands import benchmark
+    from modarm.commands._options import add_engine_options
     from modarm.sampled.drives import HEBI_MOTOR_INERTIA
 
     parser.add_argument(
@@ -51,7 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="also re-evaluate eq. (44) and (43) on the fuzzy and design runs of these "
         "assemblies (each run again, recorded at every step; default with no name: paper_a)",
     )
-    benchmark.add_engine_options(parser)
+    add_engine_options(parser)
     parser.add_argument(
         "--report",
         action="store_true",

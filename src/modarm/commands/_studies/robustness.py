@@ -18,8 +18,11 @@ import sys
 
 from modarm.actuation.errors import ActuationConfigError
 from modarm.actuation.profile import ProfileName, profile_names
-from modarm.commands._library import add_modules_option
-from modarm.commands.sweep import add_controller_options
+from modarm.commands._options import (
+    add_controller_options,
+    add_engine_options,
+    add_modules_option,
+)
 from modarm.studies.robustness import NOISES, PERIODS, StudySize, run_study
 from modarm.studies.robustness_report import write_study
 
@@ -95,8 +98,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--db", metavar="FILE", help="SQLite results store (default: DIR/robustness.sqlite)"
     )
-    from modarm.commands.benchmark import add_engine_options
-
     add_engine_options(parser)
 
 
