@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import sqlite3
 import subprocess
 import sys
@@ -22,7 +23,7 @@ from modarm.benchmark.dof_report import (
 )
 from modarm.benchmark.store import ResultStore, RunStatus, StoredRun, rows_without_suite
 from modarm.benchmark.table import markdown_table
-from modarm.errors import SweepConfigError
+from modarm.errors import StoreError, SweepConfigError
 from modarm.util.clock import utc_now
 
 SPEC = "name: a\nchain: []\n"  # spec text is opaque to the store
@@ -110,18 +111,28 @@ def test_store_is_wal_and_readable_from_another_process(tmp_path):
 def test_a_file_that_is_not_sqlite_is_refused(tmp_path):
     bad = tmp_path / "notes.sqlite"
     bad.write_bytes(b"this is not a database" * 100)
-    with pytest.raises(SweepConfigError, match="not a usable SQLite"):
+    with pytest.raises(StoreError, match="not a usable SQLite") as err:
         ResultStore(bad)
-    with pytest.raises(SweepConfigError, match="directory"):
+    assert err.value.path == str(bad) and err.value.allowed == schema.DATABASE
+    assert str(err.value).endswith("; " + schema.DATABASE)  # the columns, listed
+    assert ", ".join(schema.TABLE_COLUMNS) in schema.DATABASE
+    with pytest.raises(StoreError, match="directory") as err:
         ResultStore(tmp_path)
+    assert err.value.path == str(tmp_path)
+    with pytest.raises(StoreError, match=re.escape(f"no results database '{tmp_path / 'none'}'")):
+        schema.read_runs(tmp_path / "none")
+    with pytest.raises(StoreError, match="is not a results database") as err:
+        schema.read_runs(bad)
+    assert err.value.path == str(bad)
     assert rows_without_suite(bad) == 0 and rows_without_suite(tmp_path / "none") == 0
 
 
 def test_a_stored_row_checks_its_outcome():
     done = row("k" * 64)
-    with pytest.raises(SweepConfigError, match="run kkkkkkkkkkkk: a DONE result needs metrics"):
+    with pytest.raises(StoreError, match="run kkkkkkkkkkkk: a DONE result needs metrics") as err:
         replace(done, metrics=None)
-    with pytest.raises(SweepConfigError, match="a FAILED result needs an error text"):
+    assert err.value.path is None and err.value.allowed == schema.OUTCOMES
+    with pytest.raises(StoreError, match="a FAILED result needs an error text"):
         replace(done, status=RunStatus.FAILED, metrics=None, error="")
 
 
@@ -199,8 +210,9 @@ def test_a_runs_table_of_another_shape_is_named(tmp_path):
     con.execute("create table runs (key text primary key, assembly text, note text)")
     con.commit()
     con.close()
-    with pytest.raises(SweepConfigError, match=r"lacks the column\(s\) dof, controller, "):
+    with pytest.raises(StoreError, match=r"lacks the column\(s\) dof, controller, ") as err:
         ResultStore(db)
+    assert err.value.path == str(db)
 
 
 # The former sweep report's table (modarm.sweep.report.format_table of summary_rows, as it

@@ -134,9 +134,11 @@ def test_sweep_table_reads_back(tmp_path):
     assert [str(v[0]) for v in m["key"].ravel()] == frame["key"].tolist()
 
 
-def test_missing_database_is_named_and_nothing_is_created(tmp_path):
+def test_missing_database_is_named_and_nothing_is_created(tmp_path, capsys):
     db = tmp_path / "none.sqlite"
     assert main(["export", str(db), "--to", "csv"]) == 2
+    err = capsys.readouterr().err
+    assert f"no results database '{db}'" in err and "'runs' table has the columns key," in err
     assert sorted(os.listdir(tmp_path)) == []
 
 

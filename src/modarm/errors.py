@@ -480,6 +480,24 @@ class SuiteError(ModarmError, ValueError):
         return cls(head, source=source, problems=found)
 
 
+class StoreError(ModarmError, ValueError):
+    """A results database (:mod:`modarm.benchmark.store`) that cannot be opened or read as
+    one, or a run that cannot be written to it as given.
+
+    The message names the database file (or the run, by its key) and ends with what is
+    allowed.
+
+    Attributes:
+        path: the database file (None for a run checked before it is written).
+        allowed: what the store accepts.
+    """
+
+    def __init__(self, message: str, *, allowed: str, path: str | None = None):
+        self.path = None if path is None else str(path)
+        self.allowed = allowed
+        super().__init__(f"{message}; {allowed}")
+
+
 class DecompositionError(ModarmError, ValueError):
     """A plant cannot be split into the subsystems of eq. (2)-(5) (unsupported joint, bad grid).
 

@@ -16,6 +16,10 @@ error, wall_time [s], worker, started_at, finished_at, recorded_at (ISO 8601 UTC
 suite, task, profile, step [s], integrator and assembly_sha256 (schema 2,
 :data:`ADDED_COLUMNS`). A database of schema 1 (the sweep's former engine wrote them:
 the first 18 columns) opens as it is: the six columns are added, empty for its rows.
+
+A file that is not a results database, and a run whose status and outcome disagree, are
+refused with :class:`~modarm.errors.StoreError` (the file or the run named, then what is
+allowed: :data:`DATABASE`, :data:`OUTCOMES`).
 """
 
 from __future__ import annotations
@@ -28,7 +32,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from modarm.errors import SweepConfigError
+from modarm.errors import StoreError
 from modarm.util.clock import utc_now
 
 
@@ -40,16 +44,20 @@ class RunStatus(enum.Enum):
     FAILED = "failed"
 
 
+OUTCOMES = "a done run has its metrics, a failed run its error text"
+"""What :func:`check_outcome` allows (the end of its :class:`~modarm.errors.StoreError`)."""
+
+
 def check_outcome(key: str, status: RunStatus, metrics: object, error: str | None) -> None:
     """A DONE run has metrics, a FAILED one an error text.
 
     Raises:
-        SweepConfigError: they do not agree, naming the run by its key.
+        StoreError: they do not agree, naming the run by its key.
     """
     if status is RunStatus.DONE and metrics is None:
-        raise SweepConfigError(f"run {key[:12]}: a DONE result needs metrics")
+        raise StoreError(f"run {key[:12]}: a DONE result needs metrics", allowed=OUTCOMES)
     if status is RunStatus.FAILED and not error:
-        raise SweepConfigError(f"run {key[:12]}: a FAILED result needs an error text")
+        raise StoreError(f"run {key[:12]}: a FAILED result needs an error text", allowed=OUTCOMES)
 
 
 SCHEMA_VERSION = "2"
@@ -120,6 +128,12 @@ database when it is opened (empty for its rows)."""
 COLUMNS = (*TABLE_COLUMNS, *(c for c, _ in ADDED_COLUMNS))
 """Every column the store writes, in order."""
 
+DATABASE = (
+    "a results database is a SQLite file (the --db of modarm benchmark or modarm sweep) whose "
+    f"'runs' table has the columns {', '.join(TABLE_COLUMNS)}"
+)
+"""What a results database is (the end of the :class:`~modarm.errors.StoreError` of a file)."""
+
 
 def _upsert_sql(columns: Iterable[str]) -> str:
     """The statement that writes one row of ``columns`` (``?`` placeholders in their order):
@@ -143,25 +157,29 @@ def open_database(path: Path) -> sqlite3.Connection:
     with a higher version (more columns) opens too, as the table it is.
 
     Raises:
-        SweepConfigError: ``path`` is a folder; not a SQLite database; or its ``runs``
+        StoreError: ``path`` is a folder; not a SQLite database; or its ``runs``
             table lacks columns of :data:`TABLE_COLUMNS` (named).
     """
     if path.is_dir():
-        raise SweepConfigError(f"results database '{path}' is a directory, not a file")
+        raise StoreError(
+            f"results database '{path}' is a directory, not a file", path=path, allowed=DATABASE
+        )
     path.parent.mkdir(parents=True, exist_ok=True)
     try:
         conn = sqlite3.connect(path, timeout=30.0)
     except sqlite3.DatabaseError as err:
-        raise SweepConfigError(f"'{path}' is not a usable SQLite results database: {err}") from err
+        raise _not_usable(path, err) from err
     try:
         conn.execute("PRAGMA journal_mode=WAL")
         conn.execute("PRAGMA synchronous=NORMAL")
         have = [r[1] for r in conn.execute("PRAGMA table_info(runs)")]
         missing = [c for c in TABLE_COLUMNS if c not in have]
         if have and missing:
-            raise SweepConfigError(
+            raise StoreError(
                 f"'{path}' has a 'runs' table that is not a results table: it lacks the "
-                f"column(s) {', '.join(missing)}"
+                f"column(s) {', '.join(missing)}",
+                path=path,
+                allowed=DATABASE,
             )
         conn.executescript(SCHEMA)
         have = have or list(TABLE_COLUMNS)
@@ -178,11 +196,17 @@ def open_database(path: Path) -> sqlite3.Connection:
         conn.commit()
     except sqlite3.DatabaseError as err:
         conn.close()
-        raise SweepConfigError(f"'{path}' is not a usable SQLite results database: {err}") from err
-    except SweepConfigError:
+        raise _not_usable(path, err) from err
+    except StoreError:
         conn.close()
         raise
     return conn
+
+
+def _not_usable(path: Path, err: sqlite3.DatabaseError) -> StoreError:
+    return StoreError(
+        f"'{path}' is not a usable SQLite results database: {err}", path=path, allowed=DATABASE
+    )
 
 
 def _version(text: str) -> int:
@@ -294,7 +318,7 @@ class ResultStore:
         path: SQLite file; parent folders are created.
 
     Raises:
-        SweepConfigError: see :func:`open_database`.
+        StoreError: see :func:`open_database`.
     """
 
     def __init__(self, path: str | Path) -> None:
@@ -376,19 +400,21 @@ def read_runs(path: str | Path):
     is created or changed), as a ``pandas.DataFrame``.
 
     Raises:
-        SweepConfigError: no such file, or not a results database.
+        StoreError: no such file, or not a results database.
     """
     p = Path(path)
     if not p.is_file():
-        raise SweepConfigError(f"no results database '{p}'")
+        raise StoreError(f"no results database '{p}'", path=p, allowed=DATABASE)
     try:
         conn = sqlite3.connect(f"{p.resolve().as_uri()}?mode=ro", uri=True, timeout=30.0)
     except sqlite3.DatabaseError as err:
-        raise SweepConfigError(f"'{p}' cannot be opened: {err}") from err
+        raise StoreError(f"'{p}' cannot be opened: {err}", path=p, allowed=DATABASE) from err
     try:
         return runs_frame(conn)
     except (sqlite3.DatabaseError, ValueError) as err:  # pandas wraps sqlite errors
-        raise SweepConfigError(f"'{p}' is not a results database: {err}") from err
+        raise StoreError(
+            f"'{p}' is not a results database: {err}", path=p, allowed=DATABASE
+        ) from err
     finally:
         conn.close()
 
