@@ -23,6 +23,19 @@ Measured in the same run, from the store's per-cell timings:
 
 On a machine shared with others the workers are slowed alike in both numbers (they are
 measured on the same workers in the same run); the load average is printed beside it.
+Others' processes still move the wall figure (a phase's wall stretches with the load), so
+the same run also counts CPU time, which the load barely moves: each worker process's CPU
+time (``time.process_time`` on the worker: every thread) at the start, when the run phase
+starts and at the end, against ``core_cpu_s`` (each run task's process CPU: the core, its
+compose and measure), and the client's (scheduler, submission, the store's one writer; it
+shares the 2 cores):
+
+* ``overhead_cpu = (workers' CPU - core_cpu_s) / core_cpu_s``: the workers' CPU outside the
+  run tasks, split into the plan phase and the run phase's rest (Dask on the workers
+  between tasks: receiving them, sending results); the cells' compose and measure are
+  inside ``core_cpu_s`` (their wall is ``cell_compose_measure`` above; ``compose`` alone is
+  about 0 for a cell whose checked composition its worker kept, :mod:`modarm.benchmark.work`);
+* ``client_cpu_share``: the client process's CPU against ``core_cpu_s``.
 """
 
 from __future__ import annotations
@@ -31,6 +44,12 @@ import tempfile
 import textwrap
 import time
 from pathlib import Path
+
+
+def _worker_cpu(client) -> float:
+    """Sum over the worker processes of their CPU time [s]."""
+    return sum(client.run(time.process_time).values())
+
 
 SUITE = """\
 suite: bench-engine
@@ -75,15 +94,26 @@ def bench_engine(quick: bool) -> dict:
             run_suite(warm, store, client)
         prep = _prepare(folder, duration, names)
         load0 = load_average()
+        cpu_at: dict[str, float] = {}
+
+        def phase(text: str) -> None:
+            if text.startswith("running"):
+                cpu_at["run"] = _worker_cpu(client)
+
         with ResultStore(folder / "bench.sqlite") as store:
-            w0 = time.perf_counter()
-            out = run_suite(prep, store, client)
-            wall = time.perf_counter() - w0
+            cpu_at["start"] = _worker_cpu(client)
+            c0, w0 = time.process_time(), time.perf_counter()
+            out = run_suite(prep, store, client, on_phase=phase)
+            wall, client_cpu = time.perf_counter() - w0, time.process_time() - c0
+            cpu_at["end"] = _worker_cpu(client)
             rows = list(store.rows(c.key for c in prep.cells))
     timings = [(r.metrics or {}).get("timings", {}) for r in rows]
     core = sum(t.get("run", 0.0) for t in timings)
     cpu = sum(t.get("cpu", 0.0) for t in timings)
-    cell_rest = sum(t.get("compose", 0.0) + t.get("measure", 0.0) for t in timings)
+    compose = sum(t.get("compose", 0.0) for t in timings)
+    cell_rest = compose + sum(t.get("measure", 0.0) for t in timings)
+    plan_cpu = cpu_at.get("run", cpu_at["start"]) - cpu_at["start"]
+    run_cpu = cpu_at["end"] - cpu_at.get("run", cpu_at["start"])
     phases = dict(out.timings)
     # where the workers' time went (worker-seconds, see the module docstring)
     plan_s = phases.get("plan", 0.0) + phases.get("register", 0.0)
@@ -102,6 +132,11 @@ def bench_engine(quick: bool) -> dict:
         "core_cpu_s": cpu,
         "overhead": (workers * wall - core) / core if core > 0 else float("nan"),
         "load_average": load0,
+        "cell_compose_s": compose,
+        "overhead_cpu": (cpu_at["end"] - cpu_at["start"] - cpu) / cpu if cpu > 0 else float("nan"),
+        "breakdown_worker_cpu_s": {"plan_phase": plan_cpu, "run_phase_rest": run_cpu - cpu},
+        "client_cpu_s": client_cpu,
+        "client_cpu_share": client_cpu / cpu if cpu > 0 else float("nan"),
         "phases_s": phases,
         "breakdown_worker_s": {
             "plan_phase": plan_ws,
@@ -124,5 +159,14 @@ def lines(r: dict) -> list[str]:
         out.append(
             "            of the core's time: "
             + ", ".join(f"{k.replace('_', ' ')} {100 * v / core:.1f} %" for k, v in b.items())
+        )
+    c, ccpu = r.get("breakdown_worker_cpu_s"), r["core_cpu_s"]
+    if c and ccpu > 0:
+        out.append(
+            f"            in CPU time: the workers' outside the run tasks "
+            f"{100 * r['overhead_cpu']:.1f} % of the tasks' {ccpu:.1f} s ("
+            + ", ".join(f"{k.replace('_', ' ')} {100 * v / ccpu:.1f} %" for k, v in c.items())
+            + f"); the client process {100 * r['client_cpu_share']:.1f} %; the cells' "
+            f"compose {r['cell_compose_s']:.2f} s wall"
         )
     return out
