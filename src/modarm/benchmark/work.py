@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import os
 import socket
+import threading
 import time
 import traceback
 from collections import OrderedDict
@@ -41,7 +42,8 @@ tasks that run them (the oldest is dropped first)."""
 
 _CHECKED: OrderedDict[tuple[str, str], object] = OrderedDict()
 """(context digest, cell key) -> the cell's checked :class:`~modarm.sim.composition.
-ComposedRun`, per process."""
+ComposedRun`, per process (its task threads share it under :data:`_CHECKED_LOCK`)."""
+_CHECKED_LOCK = threading.Lock()
 
 
 def worker_name() -> str:
@@ -126,16 +128,18 @@ def check_cell(robot, cell: Cell, stem: str, plan, composed=None):
 
 def keep_checked(digest: str, key: str, composed) -> None:
     """Keep the checked composition of cell ``key`` for its run task (:data:`_CHECKED`)."""
-    _CHECKED[(digest, key)] = composed
-    _CHECKED.move_to_end((digest, key))
-    while len(_CHECKED) > CHECKED_CAPACITY:
-        _CHECKED.popitem(last=False)
+    with _CHECKED_LOCK:
+        _CHECKED[(digest, key)] = composed
+        _CHECKED.move_to_end((digest, key))
+        while len(_CHECKED) > CHECKED_CAPACITY:
+            _CHECKED.popitem(last=False)
 
 
 def take_checked(digest: str, key: str, plan):
     """The checked composition of cell ``key``, removed from :data:`_CHECKED`, if this
     process holds one made with the step and integrator of ``plan``; else None."""
-    composed = _CHECKED.pop((digest, key), None)
+    with _CHECKED_LOCK:
+        composed = _CHECKED.pop((digest, key), None)
     if composed is None:
         return None
     same = (composed.plan.step, composed.plan.integrator) == (plan.step, plan.integrator)
@@ -144,7 +148,8 @@ def take_checked(digest: str, key: str, plan):
 
 def checked_keys() -> list[tuple[str, str]]:
     """(context digest, cell key) of the compositions this process holds, oldest first."""
-    return list(_CHECKED)
+    with _CHECKED_LOCK:
+        return list(_CHECKED)
 
 
 def plan_task(digest: str, cell: Cell, others: tuple[Cell, ...] = ()) -> TaskOutcome:
