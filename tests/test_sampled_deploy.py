@@ -233,3 +233,22 @@ def test_the_guarantee_row_splits_the_change_of_v_into_its_parts():
     cells = row.splitlines()[-1].split(" | ")
     assert cells[6] == ", ".join(f"{d:.3g}" for d in parts)
     assert cells[9] == f"{w.margin:.3g} ({w.min_margin:.3g})"
+
+
+def test_the_guarantee_cells_are_each_drives_fuzzy_laws_and_the_continuous_design():
+    """Per drive: the paper's parameters, the design, and the design for that drive run in
+    continuous time (its ``design_ideal[DRIVE]`` cell under ``ideal``), in that order."""
+    from modarm.benchmark.prepare import prepare_suite
+    from modarm.sampled.guarantees import CONTINUOUS, CONTROLLERS, guarantee_cells
+
+    prepared = prepare_suite(deploy.load_deploy_suite(assemblies=("paper_a", "arm4")))
+    picked = guarantee_cells(prepared, deploy.DRIVES)
+    names = (*CONTROLLERS, CONTINUOUS)
+    want = [(a, d, c) for a in ("paper_a", "arm4") for d in deploy.DRIVES for c in names]
+    assert [(cell.assembly, d, c) for cell, d, c in picked] == want
+    for cell, d, c in picked:
+        if c == CONTINUOUS:
+            assert (cell.profile, cell.controller) == (deploy.IDEAL, f"design_ideal[{d}]")
+        else:
+            assert (cell.profile, cell.controller) == (d, c)
+    assert guarantee_cells(prepared, ("hebi",))[2][0].controller == "design_ideal[hebi]"

@@ -1,5 +1,6 @@
 """The paper's guarantees re-evaluated on the sampled runs: eq. (44) term by term on
-[t0, T] and the residual set of eq. (43), for the paper's parameters and the design.
+[t0, T] and the residual set of eq. (43), for the paper's parameters and the design, and
+for the design run in continuous time (the reference that separates the sampling's effect).
 
 A run is a cell of the deployment suite (its options, :mod:`modarm.sampled.deploy`),
 composed as the suite composes it but recorded at every integrator step (the integrals of
@@ -25,7 +26,13 @@ STATE_RECORD_RATIO = 10
 """Record samples (integrator steps) per controller-state sample."""
 
 CONTROLLERS = ("fuzzy", "design")
-"""The suite controllers the guarantees apply to (the fuzzy laws)."""
+"""The suite controllers the guarantees apply to on each drive (the fuzzy laws)."""
+
+CONTINUOUS = "design_ideal"
+"""The row name of the design for a drive run in continuous time (the suite's
+``design_ideal[DRIVE]`` cell under the ``ideal`` profile): the same law and numbers without
+the hold, the delay and the drive's sensor and lag, so its row separates what the sampling
+does to eq. (44) from what the design's own elements do."""
 
 
 @dataclass(frozen=True)
@@ -33,7 +40,8 @@ class GuaranteeRow:
     """Eq. (44) on [t0, T] and eq. (43) for one run.
 
     Attributes:
-        assembly, drive, controller: the cell's names.
+        assembly, drive: the cell's names (for :data:`CONTINUOUS`, the drive designed for).
+        controller: a name of :data:`CONTROLLERS`, or :data:`CONTINUOUS`.
         diverged_at: when the run left its bounds [s] (then ``terms`` is None).
         terms: :class:`~modarm.hinf.inequality.WindowTerms` of the AVERAGE split.
         rho: the attenuation levels rho_i, (n,).
@@ -68,17 +76,38 @@ def check_options(robot, options, *, source=None, window_start: float = WINDOW_S
     return res, composed.controller, rep, None
 
 
+def guarantee_cells(prepared, drives) -> list[tuple[object, str, str]]:
+    """``(cell, drive, row name)`` of the prepared suite's cells the guarantees apply to, in
+    the order assembly, drive (``drives``' order), :data:`CONTROLLERS` then
+    :data:`CONTINUOUS`: the drive's ``fuzzy`` and ``design`` cells, and the design for that
+    drive run in continuous time (``design_ideal[DRIVE]`` under ``ideal``) where the suite
+    has it."""
+    from modarm.sampled.deploy import IDEAL
+
+    names = (*CONTROLLERS, CONTINUOUS)
+    picked = []
+    for cell in prepared.cells:
+        if cell.profile in drives and cell.controller in CONTROLLERS:
+            picked.append((cell, cell.profile, cell.controller))
+        elif cell.profile == IDEAL:
+            for d in drives:
+                if cell.controller == f"{CONTINUOUS}[{d}]":
+                    picked.append((cell, d, CONTINUOUS))
+    order = {a: k for k, a in enumerate(dict.fromkeys(c.assembly for c, _, _ in picked))}
+    picked.sort(key=lambda x: (order[x[0].assembly], drives.index(x[1]), names.index(x[2])))
+    return picked
+
+
 def guarantee_rows(prepared, drives, *, announce=None, window_start: float = WINDOW_START):
-    """One :class:`GuaranteeRow` per assembly x drive x :data:`CONTROLLERS` of the prepared
-    suite (its cells' options)."""
+    """One :class:`GuaranteeRow` per cell of :func:`guarantee_cells` (assembly x drive x
+    :data:`CONTROLLERS` and :data:`CONTINUOUS`), each run from its cell's options."""
     from modarm.decomposition import LocalSplit
     from modarm.hinf.constants import law_constants
 
     by_name = prepared.assemblies.by_name()
+    drives = tuple(drives)
     out = []
-    for cell in prepared.cells:
-        if cell.profile not in drives or cell.controller not in CONTROLLERS:
-            continue
+    for cell, drive, name in guarantee_cells(prepared, drives):
         a = by_name[cell.assembly]
         res, ctrl, rep, err = check_options(
             a.robot, cell.options, source=a.source.stem, window_start=window_start
@@ -86,10 +115,10 @@ def guarantee_rows(prepared, drives, *, announce=None, window_start: float = WIN
         rho = tuple(float(r) for r in law_constants(ctrl).rho)
         if rep is None:
             t = float(res.t[-1]) if res is not None and res.t.size else 0.0
-            row = GuaranteeRow(cell.assembly, cell.profile, cell.controller, t, None, rho)
+            row = GuaranteeRow(cell.assembly, drive, name, t, None, rho)
         else:
             terms = rep.split(LocalSplit.AVERAGE).window(window_start)
-            row = GuaranteeRow(cell.assembly, cell.profile, cell.controller, None, terms, rho)
+            row = GuaranteeRow(cell.assembly, drive, name, None, terms, rho)
         out.append(row)
         if announce is not None:
             announce(f"{cell.label}: " + guarantee_text(row))

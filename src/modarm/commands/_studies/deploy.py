@@ -49,7 +49,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         nargs="*",
         metavar="NAME",
         help="also re-evaluate eq. (44) and (43) on the fuzzy and design runs of these "
-        "assemblies (each run again, recorded at every step; default with no name: paper_a)",
+        "assemblies and on the design's continuous-time runs (each run again, recorded at "
+        "every step; default with no name: paper_a)",
     )
     add_engine_options(parser)
     parser.add_argument(
