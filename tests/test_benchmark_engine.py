@@ -5,6 +5,8 @@
 * a cell that kills its worker every time is recorded ``failed`` with the ``KilledWorker``
   error once the scheduler gives up on it, and the engine returns (the cluster replaces the
   dead workers and the next suite runs);
+* the local cluster's workers (and their replacements) run without Dask's statistical
+  profiler;
 * a scheduler given by its address (``--scheduler``) is the one used; an address where no
   scheduler listens, or where something else answers, is a
   :class:`~modarm.errors.SchedulerUnreachableError` naming the address, within the connect
@@ -148,6 +150,17 @@ def test_a_cell_that_kills_its_worker_every_time_is_recorded_as_killed(tmp_path)
         # the cluster has replaced the dead workers and the next suite runs
         out = run_suite(both, store, client)
         assert (out.total, out.skipped, out.recorded, out.done) == (2, 1, 1, 1)
+        # the replacements run without Dask's statistical profiler too (the nanny's config)
+        assert set(client.run(_profiling).values()) == {False}
+
+
+def _profiling(dask_worker) -> bool:
+    """Whether this worker samples its threads (Dask's statistical profiler)."""
+    import dask
+
+    return bool(dask.config.get("distributed.worker.profile.enabled")) or bool(
+        dask_worker.profile_recent.get("count")
+    )
 
 
 def test_a_scheduler_given_by_its_address_is_used(tmp_path, client):

@@ -12,6 +12,10 @@ from modarm.errors import SchedulerUnreachableError, SweepConfigError
 DEFAULT_CONNECT_TIMEOUT = 5.0
 """[s] how long :func:`connect` waits for a scheduler given by its address."""
 
+LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+"""Dask configuration of the LocalCluster's workers that :func:`connect` starts (an external
+scheduler's workers keep their own)."""
+
 
 @contextmanager
 def connect(
@@ -30,20 +34,25 @@ def connect(
         SchedulerUnreachableError: ``scheduler`` does not answer within ``timeout``.
         SweepConfigError: ``workers`` < 1.
     """
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler is None:
         if workers < 1:
             raise SweepConfigError(f"--workers must be >= 1, got {workers}")
         # scheduler and dashboard on loopback only; the dashboard on a free port, so
-        # that several suites (or test runs) never fight over 8787
-        cluster = LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address="127.0.0.1:0",
-        )
+        # that several suites (or test runs) never fight over 8787. The workers'
+        # statistical profiler is off (each Nanny hands its worker process the config of
+        # its creation): it samples every thread every 10 ms, ~1.5 % of a core per idle
+        # worker, and nothing of the engine reads it.
+        with dask.config.set(LOCAL_WORKER_CONFIG):
+            cluster = LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address="127.0.0.1:0",
+            )
         try:
             client = Client(cluster)
             try:

@@ -109,11 +109,15 @@ def plan_cells(client, prepared: PreparedSuite, cells: list[Cell]) -> dict[str, 
         groups.setdefault(c.plan_key, []).append(c)
     by_key = {c.key: c for c in cells}
     digest = prepared.context.digest
+    # largest robots first (a plan's cost grows with the joint count): the last tasks
+    # to finish are short ones, so no worker idles long at the phase's end
+    dof = {a.name: a.dof for a in prepared.assemblies.assemblies}
+    ordered = sorted(groups.items(), key=lambda kv: -dof[kv[1][0].assembly])
     submitted = {
         client.submit(
             plan_task, digest, group[0], tuple(group[1:]), key=f"modarm-plan-{k}", pure=False
         ): group[0]
-        for k, group in groups.items()
+        for k, group in ordered
     }
     plans, problems = {}, []
     for cell, out in _gather(client, submitted):
