@@ -86,16 +86,13 @@ def rk4_step_limit(eigenvalues: object) -> float:
         return float("inf")
     # along each ray: stable on (0, h*] with h* |lambda| in (0, 2.9]; scan, then bisect
     grid = np.linspace(1e-3, 2.9, 600)
-    lo = np.zeros(lam.size)
     hi = np.full(lam.size, 2.9)
     bad = np.abs(rk4_amplification(grid[None, :] * (lam / np.abs(lam))[:, None])) > 1.0 + 1e-12
-    for k in range(lam.size):
-        idx = np.flatnonzero(bad[k])
-        if idx.size:
-            hi[k] = grid[idx[0]]
-            lo[k] = grid[idx[0] - 1] if idx[0] > 0 else 0.0
-        else:
-            lo[k] = hi[k]
+    # each ray's first unstable grid point brackets h* (none: stable up to 2.9)
+    hit = bad.any(axis=1)
+    first = np.argmax(bad, axis=1)
+    hi = np.where(hit, grid[first], hi)
+    lo = np.where(hit, np.where(first > 0, grid[np.maximum(first - 1, 0)], 0.0), hi)
     unit = lam / np.abs(lam)
     for _ in range(40):
         mid = 0.5 * (lo + hi)
@@ -257,19 +254,37 @@ def fast_mode_bound(controller, plant, t: float, q: np.ndarray, z: np.ndarray) -
     edd + Kd ed + Kp e = 0; a Python-callback controller) has no closed form: nan, and
     the estimate rests on the Jacobian alone.
     """
+    _, yd, _ = controller.reference.evaluate(t)
+    yd = np.asarray(yd, dtype=float)
+    return float(fast_mode_bounds(controller, plant, [t], np.array([q]), [yd], np.array([z]))[0])
+
+
+def fast_mode_bounds(controller, plant, times, q: np.ndarray, yd, z: np.ndarray) -> np.ndarray:
+    """:func:`fast_mode_bound` at N states at once: times (N,) [s], q (N, n) [rad], yd the
+    reference's velocity at each time (N, n) [rad/s], z (N, m); returns (N,) [1/s]
+    (the same floats state by state: one eigvalsh over the stack of M(q))."""
+    out = np.full(len(times), np.nan)
     gains = getattr(controller, "linear_gains", None)
     if gains is None:
-        return float("nan")
-    _, yd, _ = controller.reference.evaluate(t)
-    lin = gains(t, q, np.asarray(yd, dtype=float), z)
-    if lin is None:
-        return float("nan")
-    kd = lin[1]
-    if not np.all(np.isfinite(kd)):
-        return float("inf")
-    lam_minv = float(np.linalg.eigvalsh(plant.mass_matrix(q))[0]) ** -1
+        return out
+    kd_max: dict[int, float] = {}
+    for k, t in enumerate(times):
+        lin = gains(t, q[k], yd[k], z[k])
+        if lin is None:
+            continue
+        kd = lin[1]
+        if not np.all(np.isfinite(kd)):
+            out[k] = np.inf
+            continue
+        kd_max[k] = float(np.max(kd))
+    if not kd_max:
+        return out
+    rows = list(kd_max)
+    low = np.linalg.eigvalsh(np.array([plant.mass_matrix(q[k]) for k in rows]))[:, 0]
     damp = float(np.max(plant.damping)) if plant.n else 0.0
-    return (float(np.max(kd)) + damp) * lam_minv
+    for k, w in zip(rows, low.tolist(), strict=True):
+        out[k] = (kd_max[k] + damp) * w**-1
+    return out
 
 
 def layout_of(controller) -> StateLayout:
@@ -342,15 +357,24 @@ class StiffnessEstimate:
 
 def sample_states(controller, duration: float, samples: int = SAMPLES, offset: float = OFFSET):
     """(times, states): x = [y_r + offset, yd_r, z0] at ``samples`` times in [0, duration)."""
+    times, states, _ = _sample(controller, duration, samples, offset)
+    return times, states
+
+
+def _sample(controller, duration: float, samples: int, offset: float):
+    """(times, states, yd): :func:`sample_states` and the reference's yd_r at each time
+    (samples, n) [rad/s] (before the Coulomb clamp)."""
     times = tuple(float(v) for v in np.linspace(0.0, duration, samples, endpoint=False))
     z0 = controller.initial_state()
-    rows = []
+    rows, yds = [], []
     for t in times:
         y, yd, _ = controller.reference.evaluate(t)
-        qd = np.asarray(yd, dtype=float).copy()
+        yd = np.asarray(yd, dtype=float)
+        qd = yd.copy()
         qd[np.abs(qd) < 1e-5] = 1e-5  # away from the Coulomb kink at qd = 0
         rows.append(np.concatenate((np.asarray(y, dtype=float) + offset, qd, z0)))
-    return times, np.array(rows)
+        yds.append(yd)
+    return times, np.array(rows), yds
 
 
 def estimate_stiffness(
@@ -379,6 +403,7 @@ def estimate_stiffness(
     lam_max, max_re, bound, step, p_step, period = 0.0, -np.inf, np.nan, np.inf, np.inf, np.inf
     worst, t_worst = np.zeros(0, complex), 0.0
     lay = layout_of(controller)
+    eigs, plant_eigs = [], []
     for t, x in zip(times, states, strict=True):
         q, qd, z = x[lay.q], x[lay.qd], x[lay.z]
         lin, dtau, dz = _pieces(plant, controller, t, q, qd, z)
@@ -390,13 +415,18 @@ def estimate_stiffness(
         if mag >= lam_max:
             lam_max, worst, t_worst = mag, eig, t
         max_re = max(max_re, float(np.max(eig.real)))
-        step = min(step, rk4_step_limit(eig))
-        p_step = min(p_step, rk4_step_limit(np.linalg.eigvals(plant_matrix(lin))))
+        eigs.append(eig)
+        plant_eigs.append(np.linalg.eigvals(plant_matrix(lin)))
         if sampled and mag > 0.0:
             period = min(period, max_stable_period(lin, dtau, mag))
-    dense_t, dense = sample_states(controller, duration, DENSE, offset)
-    for t, x in zip(dense_t, dense, strict=True):
-        b = fast_mode_bound(controller, plant, t, x[lay.q], x[lay.z])
+    # the limit is a min over eigenvalues, each on its own: all the states' at once
+    if eigs:
+        step = rk4_step_limit(np.concatenate(eigs))
+        p_step = rk4_step_limit(np.concatenate(plant_eigs))
+    dense_t, dense, dense_yd = _sample(controller, duration, DENSE, offset)
+    for b in fast_mode_bounds(
+        controller, plant, dense_t, dense[:, lay.q], dense_yd, dense[:, lay.z]
+    ).tolist():
         bound = b if math.isnan(bound) or b > bound else bound
     return StiffnessEstimate(
         lam_max, max_re, bound, step, p_step, period, worst, times, states, t_worst
