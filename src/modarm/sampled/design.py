@@ -20,7 +20,10 @@ default, this is a named variant of it):
 * ``GAIN_FLOOR``: the projection g_hat_i >= g_min,i (the division of eq. 14 uses
   max(g_hat_i, g_min,i); the theta_g update that would lower g_hat_i below it is projected
   out), and g_hat_i(0) = max(theta_0, g_min,i). Never above 1 / m_i (the largest input gain
-  the joint can have) while ``HIGH_GAIN`` is on.
+  the joint can have) while ``HIGH_GAIN`` is on. It is above the joint's own input gain
+  1 / M_i (M_i its local inertia, M_i >= m_i) wherever M_i > m_i mu_bar / kappa_bar: there
+  the projection set does not contain theta_g*, and what the floor guarantees is the
+  linearised loop's stability, not eq. (44) (docs/sampled_design.md, section 4).
 * ``HIGH_GAIN``: where even g_min,i = 1 / m_i is not enough (mu_bar(r_paper) < kappa_bar),
   r_i is raised to the smallest r with mu_bar(r) >= kappa_bar, so rho_i = sqrt(r_i / 2)
   (eq. 30 needs r_i <= 2 rho_i^2) and the residual set of eq. (43) grows by rho_i / rho.
