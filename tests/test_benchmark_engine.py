@@ -26,6 +26,7 @@ import textwrap
 import threading
 
 import pytest
+from net_util import free_port
 
 from modarm.benchmark.engine import connect, engine_session, run_suite
 from modarm.benchmark.prepare import prepare_suite
@@ -175,20 +176,8 @@ def test_a_scheduler_given_by_its_address_is_used(tmp_path, client):
         assert store.count(RunStatus.DONE) == 2
 
 
-def _free_port() -> int:
-    """A free port below the ephemeral range (so a connect cannot hit its own source port)."""
-    for port in range(23456, 23556):
-        with socket.socket() as s:
-            try:
-                s.bind(("127.0.0.1", port))
-            except OSError:
-                continue
-            return port
-    raise RuntimeError("no free port in 23456..23555")
-
-
 def test_an_address_where_no_scheduler_listens_is_named(tmp_path):
-    address = f"tcp://127.0.0.1:{_free_port()}"  # nobody listens there
+    address = f"tcp://127.0.0.1:{free_port(23456)}"  # nobody listens there
     db = tmp_path / "never.sqlite"
     with (
         pytest.raises(SchedulerUnreachableError, match=f"'{address}' is unreachable within 1 s"),

@@ -6,10 +6,10 @@ are tests/test_sweep_suite.py."""
 from __future__ import annotations
 
 import re
-import socket
 import sqlite3
 
 import pytest
+from net_util import free_port
 
 from modarm.cli import main
 
@@ -26,17 +26,6 @@ def tiny(tmp_path):
     f = tmp_path / "tiny.yaml"
     f.write_text(TINY)
     return f
-
-
-def _free_port() -> int:
-    for port in range(23600, 23700):  # below the ephemeral range: no TCP self-connect
-        with socket.socket() as s:
-            try:
-                s.bind(("127.0.0.1", port))
-            except OSError:
-                continue
-            return port
-    raise RuntimeError("no free port")
 
 
 def test_sweep_runs_records_skips_and_reports(tmp_path, tiny, capsys):
@@ -101,7 +90,7 @@ def test_bad_sweep_input_fails_before_any_work(tmp_path, capsys, inventory, extr
     f = tmp_path / "inv.yaml"
     f.write_text(inventory)
     db = tmp_path / "never.sqlite"
-    extra = [a.format(port=_free_port()) for a in extra]
+    extra = [a.format(port=free_port(23600)) for a in extra]
     code = main(["sweep", "--inventory", str(f), "--count", "2", "--db", str(db), *extra])
     err = capsys.readouterr().err
     assert code == 2
