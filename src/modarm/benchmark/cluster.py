@@ -43,8 +43,9 @@ def connect(
         # scheduler and dashboard on loopback only; the dashboard on a free port, so
         # that several suites (or test runs) never fight over 8787. The workers'
         # statistical profiler is off (each Nanny hands its worker process the config of
-        # its creation): it samples every thread every 10 ms, ~1.5 % of a core per idle
-        # worker, and nothing of the engine reads it.
+        # its creation, and the cluster may create a Nanny for a replacement worker at any
+        # time: so for the cluster's whole life): it samples every thread every 10 ms,
+        # ~1.5 % of a core per idle worker, and nothing of the engine reads it.
         with dask.config.set(LOCAL_WORKER_CONFIG):
             cluster = LocalCluster(
                 n_workers=workers,
@@ -53,14 +54,14 @@ def connect(
                 host="127.0.0.1",
                 dashboard_address="127.0.0.1:0",
             )
-        try:
-            client = Client(cluster)
             try:
-                yield client
+                client = Client(cluster)
+                try:
+                    yield client
+                finally:
+                    client.close()
             finally:
-                client.close()
-        finally:
-            cluster.close()
+                cluster.close()
         return
     try:
         client = Client(scheduler, timeout=timeout)
